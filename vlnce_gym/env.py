@@ -64,12 +64,13 @@ class VLNCEWaypointEnv(gym.Env):
         from vlnce_gym.scene.builder import build_scene
         from vlnce_gym.sensors.panorama import PanoramaRig
 
-        self._rig = None
-        self._built = None
         s = self.config.sensor
-        self._built = build_scene(house)
-        self._rig = PanoramaRig(self._built, s.width, s.height, s.num_views, s.hfov, s.camera_height,
-                                s.depth, s.semantic, s.shader, s.rt_samples_per_pixel)
+        # Build the new scene before the old one is released: when the last camera goes away
+        # SAPIEN drops its compiled pipelines, and recompiling costs ~6 s on lavapipe.
+        built = build_scene(house)
+        rig = PanoramaRig(built, s.width, s.height, s.num_views, s.hfov, s.camera_height,
+                          s.depth, s.semantic, s.shader, s.rt_samples_per_pixel)
+        self._built, self._rig = built, rig
         self._scene_id = house.scene_id
         self.scene_builds += 1
 
