@@ -9,6 +9,7 @@ test: setup
 	$(PY) -m pytest -q tests
 
 demo: setup
+	$(PY) -m scripts.render_episode --split val_unseen --episode 0 --agent oracle --out runs/demo
 	$(PY) -m scripts.evaluate --agent random,oracle --split val_unseen --episodes 20 --out runs/demo
 
 bench: setup

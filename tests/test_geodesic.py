@@ -1,4 +1,4 @@
-"""Tests of geodesic fields and shortest paths (vlnce_gym.navigation.geodesic) on hand-made grids."""
+"""Tests of geodesic fields and shortest paths (vlnce_gym.navigation.geodesic), hand-made grids."""
 
 from __future__ import annotations
 
@@ -115,7 +115,8 @@ def test_goal_in_obstacle_rejected() -> None:
 
 
 CASES = {
-    "wall_with_gap": (wall_with_gap, (1.0, 1.0), (5.0, 1.0), np.hypot(2.0, 2.0) + 0.1 + np.hypot(1.9, 2.0)),
+    "wall_with_gap": (wall_with_gap, (1.0, 1.0), (5.0, 1.0),
+                      np.hypot(2.0, 2.0) + 0.1 + np.hypot(1.9, 2.0)),
     "l_corridor": (l_corridor, (0.5, 0.5), (5.5, 5.5), 2 * np.hypot(0.5, 4.5)),
 }
 
@@ -161,7 +162,7 @@ def test_shortest_path_spacing_parameter() -> None:
     fine = field.shortest_path(np.array([1.0, 1.0]), spacing=0.1)
     assert np.linalg.norm(np.diff(coarse, axis=0), axis=1).max() <= 0.5 + 1e-6
     assert np.linalg.norm(np.diff(fine, axis=0), axis=1).max() <= 0.1 + 1e-6
-    assert len(fine) > 4 * len(coarse) // 2
+    assert len(fine) > 2 * len(coarse)
 
 
 def test_cell_path_is_connected_and_free() -> None:

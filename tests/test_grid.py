@@ -80,7 +80,8 @@ def test_walls_are_obstacles(grid) -> None:
 
 def test_outside_house_not_free(grid) -> None:
     """Cells in the padding outside the walls and points off the grid are not free."""
-    outside = np.array([[-0.3, 1.5], [7.3, 1.0], [3.0, -0.3], [3.0, 3.4], [20.0, 1.0], [-3.0, -3.0]])
+    outside = np.array([[-0.3, 1.5], [7.3, 1.0], [3.0, -0.3], [3.0, 3.4],
+                        [20.0, 1.0], [-3.0, -3.0]])
     assert not grid.is_free(outside).any()
     c = grid.to_cells(outside[:4])
     assert grid.obstacles[c[:, 0], c[:, 1]].all()
@@ -197,7 +198,8 @@ def test_segment_free_catches_clipped_corner() -> None:
     """A segment crossing the corner of an obstacle cell is not free (no sampling gaps)."""
     free = np.zeros((120, 120), dtype=bool)
     free[:, :20] = True  # corridor x < 1.0 ...
-    free[100:, :] = True  # ... turning east at y >= 5.0; cell x in [1.0, 1.05), y in [4.95, 5.0) blocked
+    free[100:, :] = True  # ... turning east at y >= 5.0
+    # so the corner cell x in [1.0, 1.05), y in [4.95, 5.0) is blocked
     g = OccupancyGrid((0.0, 0.0), RES, ~free, free, np.zeros(free.shape, dtype=np.int16))
     a, b = np.array([0.975, 4.975]), np.array([1.125, 5.075])
     crossing = a + (b - a) * (1.0 - a[0]) / (b[0] - a[0])  # where it meets x = 1.0: y = 4.9917

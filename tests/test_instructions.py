@@ -158,7 +158,8 @@ def _opening(source, yaw_offset: float) -> str:
     heading = float(np.arctan2(d[1], d[0]))
     house = source.house_of(e)
     goal = house.objects[e.info["goal_object"]["object_id"]]
-    text, _ = InstructionWriter(house, np.random.default_rng(1)).write(path, heading + yaw_offset, goal)
+    writer = InstructionWriter(house, np.random.default_rng(1))
+    text, _ = writer.write(path, heading + yaw_offset, goal)
     return text
 
 

@@ -65,7 +65,8 @@ def test_room_count_in_range(layouts) -> None:
 
 def test_num_rooms_is_honoured() -> None:
     """Asking for num_rooms rooms gives exactly that many rooms."""
-    built = [(seed, n, len(generate_layout(seed, n).rooms)) for seed in range(40) for n in range(4, 11)]
+    built = [(seed, n, len(generate_layout(seed, n).rooms))
+             for seed in range(40) for n in range(4, 11)]
     wrong = [b for b in built if b[1] != b[2]]
     assert not wrong, f"(seed, num_rooms asked, rooms built): {wrong[:10]} ({len(wrong)} of 280)"
 
@@ -94,7 +95,8 @@ def test_rooms_tile_bounds(layouts) -> None:
         for a, b in itertools.combinations(lay.rooms, 2):
             ox = min(a.x1, b.x1) - max(a.x0, b.x0)
             oy = min(a.y1, b.y1) - max(a.y0, b.y0)
-            assert ox <= EPS or oy <= EPS, f"seed {lay.seed}: rooms {a.room_id}, {b.room_id} overlap"
+            assert ox <= EPS or oy <= EPS, \
+                f"seed {lay.seed}: rooms {a.room_id}, {b.room_id} overlap"
         total = sum(r.area for r in lay.rooms)
         assert total == pytest.approx((bx1 - bx0) * (by1 - by0), rel=1e-9)
 

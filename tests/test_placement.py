@@ -78,7 +78,8 @@ def test_no_blocking_piece_on_a_door(houses) -> None:
                            else [np.full_like(t, cx), cy + t], axis=1)
             for o in blocking:
                 x0, y0, x1, y1 = o.footprint
-                inside = (pts[:, 0] >= x0) & (pts[:, 0] <= x1) & (pts[:, 1] >= y0) & (pts[:, 1] <= y1)
+                inside = ((pts[:, 0] >= x0) & (pts[:, 0] <= x1)
+                          & (pts[:, 1] >= y0) & (pts[:, 1] <= y1))
                 assert not inside.any(), f"house {h.seed}: {o.category} blocks door {d.door_id}"
 
 
@@ -125,7 +126,8 @@ def test_every_room_has_free_space_in_main_region(houses) -> None:
         c = grid.to_cells(np.array(h.layout.doors[0].center))
         main = labels == labels[c[0], c[1]]
         for r in h.rooms:
-            assert (main & (grid.room_ids == r.room_id)).sum() > 100, f"house {h.seed} room {r.room_id}"
+            cells = (main & (grid.room_ids == r.room_id)).sum()
+            assert cells > 100, f"house {h.seed} room {r.room_id}"
 
 
 def test_placement_is_deterministic() -> None:
@@ -133,7 +135,10 @@ def test_placement_is_deterministic() -> None:
     lay = generate_layout(17)
     a = place_furniture(lay, np.random.default_rng([17, 4242]))
     b = place_furniture(lay, np.random.default_rng([17, 4242]))
-    assert [(o.category, o.footprint, o.yaw) for o in a] == [(o.category, o.footprint, o.yaw) for o in b]
+    def key(objs):
+        return [(o.category, o.footprint, o.yaw) for o in objs]
+
+    assert key(a) == key(b)
     c = place_furniture(lay, np.random.default_rng([17, 1]))
     assert [(o.category, o.footprint) for o in a] != [(o.category, o.footprint) for o in c]
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from vlnce_gym.episodes.sampler import main_free_space, sample_episode
-from vlnce_gym.episodes.splits import EpisodeSource
+from vlnce_gym.episodes.splits import EpisodeSource, HouseCache
 from vlnce_gym.navigation.geodesic import GeodesicField, path_length
 from vlnce_gym.scene.house import generate_house
 
@@ -16,8 +16,6 @@ N_EPISODES = 30
 @pytest.fixture(scope="module")
 def source() -> EpisodeSource:
     """The val_unseen split with a cache large enough for all its houses."""
-    from vlnce_gym.episodes.splits import HouseCache
-
     return EpisodeSource("val_unseen", houses=HouseCache(size=12))
 
 
@@ -42,7 +40,7 @@ def test_geodesic_in_range(episodes) -> None:
 
 
 def test_room_changes(episodes) -> None:
-    """Every episode crosses 1-4 room changes, and the rooms list has no immediate repeat."""
+    """Every episode crosses 1-4 room changes (len(rooms) - 1)."""
     for e in episodes:
         rooms = e.info["rooms"]
         assert 1 <= len(rooms) - 1 <= 4, rooms

@@ -115,7 +115,7 @@ def _corrupt_files(tmp_path) -> list:
 
 
 def test_corrupt_files_raise_value_error_with_path(tmp_path) -> None:
-    """Random bytes, truncated gzip, JSON without 'episodes' etc. raise ValueError naming the file."""
+    """Random bytes, truncated gzip, JSON lacking 'episodes' etc. raise ValueError with the path."""
     for path in _corrupt_files(tmp_path):
         with pytest.raises(ValueError) as err:
             read_episodes(path)

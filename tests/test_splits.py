@@ -55,7 +55,8 @@ def test_lengths() -> None:
     """A split holds houses x episodes_per_house episodes (val_unseen: 11 x 30 = 330)."""
     assert len(EpisodeSource("val_unseen")) == 330
     for name, spec in SPLITS.items():
-        assert len(EpisodeSource(name)) == spec.num_episodes == len(spec.house_seeds) * spec.episodes_per_house
+        expected = len(spec.house_seeds) * spec.episodes_per_house
+        assert len(EpisodeSource(name)) == spec.num_episodes == expected
 
 
 def test_unknown_split_lists_splits() -> None:

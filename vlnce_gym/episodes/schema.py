@@ -105,7 +105,7 @@ def read_episodes(path: str | Path) -> list[Episode]:
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"episode file {path} does not exist; write one with "
-                                "`vlnce-make-dataset --split val_unseen --out {path}`.")
+                                f"`vlnce-make-dataset --split val_unseen --out {path}`.")
     try:
         opener = gzip.open if path.suffix == ".gz" else open
         with opener(path, "rt", encoding="utf-8") as f:

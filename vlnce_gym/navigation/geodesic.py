@@ -38,7 +38,9 @@ def grid_graph(grid: OccupancyGrid) -> csr_matrix:
             return free[r0 + sr:r1 + sr, c0 + sc:c1 + sc]
 
         a = shifted(0, 0) & shifted(dr, dc)
-        if abs(dr) == 2:  # knight moves: the two cells the segment crosses must be free too
+        if abs(dr) == 1 and abs(dc) == 1:  # diagonal: no squeezing past a blocked corner
+            a &= shifted(dr, 0) & shifted(0, dc)
+        elif abs(dr) == 2:  # knight moves: the two cells the segment crosses must be free too
             a &= shifted(dr // 2, 0) & shifted(dr // 2, dc)
         elif abs(dc) == 2:
             a &= shifted(0, dc // 2) & shifted(dr, dc // 2)
@@ -101,19 +103,30 @@ class GeodesicField:
 
     def shortest_path(self, start: np.ndarray, spacing: float = 0.25) -> np.ndarray:
         """Taut shortest path from ``start`` to the goal, resampled every ``spacing`` metres."""
-        return resample(string_pull(self.grid, self.cell_path(start)), spacing)
+        return resample(string_pull(self.grid, self.cell_path(start), spacing), spacing)
 
 
-def string_pull(grid: OccupancyGrid, pts: np.ndarray) -> np.ndarray:
-    """Drop path points while the straight shortcut stays free (greedy, farthest first)."""
+def string_pull(grid: OccupancyGrid, pts: np.ndarray, spacing: float = 0.25) -> np.ndarray:
+    """Drop path points while the straight shortcut stays free (greedy, farthest first).
+
+    A shortcut counts as free only if its resampled pieces (``spacing`` apart) are free too, so
+    the reference path passes the same checks the actuator makes.
+    """
+
+    def visible(a: np.ndarray, b: np.ndarray) -> bool:
+        if not grid.segment_free(a, b):
+            return False
+        pieces = resample(np.stack([a, b]), spacing)
+        return all(grid.segment_free(p, q) for p, q in zip(pieces[:-1], pieces[1:]))
+
     out = [pts[0]]
     i, n = 0, len(pts)
     while i < n - 1:
         j = n - 1
-        while j > i + 1 and not grid.segment_free(pts[i], pts[j]):
+        while j > i + 1 and not visible(pts[i], pts[j]):
             j = max(i + 1, j - max(1, (j - i) // 8))
         # Creep forward again to the farthest visible point after the coarse step back.
-        while j + 1 < n and grid.segment_free(pts[i], pts[j + 1]):
+        while j + 1 < n and visible(pts[i], pts[j + 1]):
             j += 1
         out.append(pts[j])
         i = j
@@ -121,16 +134,20 @@ def string_pull(grid: OccupancyGrid, pts: np.ndarray) -> np.ndarray:
 
 
 def resample(pts: np.ndarray, spacing: float) -> np.ndarray:
-    """Points every ``spacing`` metres along a polyline, keeping both ends."""
+    """Points at most ``spacing`` metres apart along a polyline, keeping every vertex.
+
+    Each segment is cut into equal pieces, so the resampled path is the same polyline (the
+    corners of a taut path touch obstacles; cutting them would leave free space).
+    """
     pts = np.asarray(pts, dtype=np.float64)
-    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    total = float(seg.sum())
-    if total < 1e-9:
-        return pts[:1].copy()
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    n = max(1, int(np.ceil(total / spacing)))
-    q = np.linspace(0.0, total, n + 1)
-    return np.stack([np.interp(q, s, pts[:, k]) for k in range(pts.shape[1])], axis=-1)
+    out = [pts[:1]]
+    for a, b in zip(pts[:-1], pts[1:]):
+        n = int(np.ceil(np.linalg.norm(b - a) / spacing - 1e-9))
+        if n == 0:
+            continue
+        t = np.arange(1, n + 1)[:, None] / n
+        out.append(a + t * (b - a))
+    return np.concatenate(out)
 
 
 def path_length(pts: np.ndarray) -> float:

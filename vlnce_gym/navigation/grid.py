@@ -70,23 +70,41 @@ class OccupancyGrid:
         c = self.to_cells(xy)
         return self.room_ids[c[..., 0], c[..., 1]]
 
+    def blocked_along(self, pts: np.ndarray) -> np.ndarray:
+        """For sample points (..., N, 2) under res/2 apart along a line: is sample i blocked?
+
+        A sample is blocked when its cell is not free, or when the step from the previous sample
+        moves diagonally and either corner cell it squeezes past is not free (the line may clip
+        that corner). This one rule serves :meth:`segment_free` and :meth:`free_run`, so they agree.
+        """
+        cells = self.to_cells(pts)
+        blocked = ~self.is_free(pts)
+        r, c = cells[..., 0], cells[..., 1]
+        diag = (r[..., 1:] != r[..., :-1]) & (c[..., 1:] != c[..., :-1])
+        corner = ~(self.free[r[..., :-1], c[..., 1:]] & self.free[r[..., 1:], c[..., :-1]])
+        blocked[..., 1:] |= diag & corner
+        return blocked
+
     def free_run(self, start: np.ndarray, headings: np.ndarray, max_dist: float) -> np.ndarray:
         """Distance a straight line from ``start`` stays free along each world heading (radians)."""
         step = self.resolution / 2
-        radii = np.arange(step, max_dist + 1e-9, step)
+        radii = np.concatenate([[0.0], np.arange(step, max_dist + 1e-9, step)])
+        if radii[-1] < max_dist - 1e-9:
+            radii = np.append(radii, max_dist)
         dirs = np.stack([np.cos(headings), np.sin(headings)], axis=-1)
         pts = np.asarray(start)[None, None, :2] + radii[None, :, None] * dirs[:, None, :]
-        ok = self.is_free(pts)
-        blocked_any = ~ok
-        first = np.where(blocked_any.any(axis=1), blocked_any.argmax(axis=1), len(radii))
-        return np.where(first > 0, radii[np.maximum(first - 1, 0)], 0.0) * (first > 0)
+        blocked = self.blocked_along(pts)
+        first = np.where(blocked.any(axis=1), blocked.argmax(axis=1), len(radii))
+        return radii[np.maximum(first - 1, 0)]
 
     def segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
-        """Whether every point of the straight segment a -> b is free."""
+        """Whether the straight segment a -> b stays in free space (corners included)."""
         a, b = np.asarray(a, dtype=np.float64)[:2], np.asarray(b, dtype=np.float64)[:2]
-        n = max(2, int(np.ceil(np.linalg.norm(b - a) / (self.resolution / 2))) + 1)
-        t = np.linspace(0.0, 1.0, n)[:, None]
-        return bool(self.is_free(a + t * (b - a)).all())
+        length = float(np.linalg.norm(b - a))
+        # Same sample spacing as free_run (from the start, every res/2, then the end point).
+        r = np.append(np.arange(0.0, length, self.resolution / 2), length)
+        u = (b - a) / length if length > 0 else np.zeros(2)
+        return not bool(self.blocked_along(a + r[:, None] * u).any())
 
 
 def _fill_rect(mask: np.ndarray, origin, res, x0, y0, x1, y1, value=True) -> None:

@@ -195,10 +195,18 @@ def _assign_types(rng: np.random.Generator, rects: list[list[float]]) -> list[st
     remaining = [i for i in free if types[i] is None]
     rng.shuffle(remaining)
     small = ("bathroom", "laundry room")
-    for i in remaining:
-        fits = [t for t in wanted if (t in small) == (area[i] < 10.0)] or wanted
-        types[i] = fits[0]
-        wanted.remove(fits[0])
+    required = [t for t in wanted[: 3 if n >= 5 else 2]]  # kitchen, bedroom (, bedroom)
+    for k, i in enumerate(remaining):
+        left = len(remaining) - k
+        if len(required) >= left:  # the required rooms come first when rooms run short
+            choice = required[0]
+        else:
+            fits = [t for t in wanted if (t in small) == (area[i] < 10.0)] or wanted
+            choice = fits[0]
+        types[i] = choice
+        wanted.remove(choice)
+        if choice in required:
+            required.remove(choice)
     return [t or "bedroom" for t in types]
 
 
@@ -260,6 +268,11 @@ def generate_layout(seed: int, num_rooms: int | None = None) -> HouseLayout:
     width = round(float(np.sqrt(total * aspect)), 1)
     depth = round(total / width, 1)
     rects = _split_rooms(rng, width, depth, n)
+    for _ in range(8):  # a plan too small for n rooms grows until the partition fits them
+        if len(rects) == n:
+            break
+        width, depth = round(width * 1.08, 1), round(depth * 1.08, 1)
+        rects = _split_rooms(rng, width, depth, n)
     types = _assign_types(rng, rects)
     colors = list(FLOOR_COLORS)
     rooms = tuple(

@@ -54,7 +54,13 @@ def add_door_bonus(heat: np.ndarray, query: WaypointQuery) -> None:
         j = int(np.argmin(np.abs(DISTANCES - dist)))
         while j > 0 and DISTANCES[j] > dist + 1e-6:
             j -= 1
-        heat[i, j] += DOOR_BONUS
+        # The bonus goes on a (heading, distance) cell whose own straight segment is free.
+        a = yaw + float(heading_of_bin(i))
+        direction = np.array([np.cos(a), np.sin(a)])
+        while j >= 0 and not query.grid.segment_free(here, here + DISTANCES[j] * direction):
+            j -= 1
+        if j >= 0 and DISTANCES[j] >= DISTANCES[0]:
+            heat[i, j] += DOOR_BONUS
 
 
 @register_predictor("oracle")
