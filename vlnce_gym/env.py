@@ -62,12 +62,13 @@ class VLNCEWaypointEnv(gym.Env):
         if not self.config.render or self._scene_id == house.scene_id:
             return
         from vlnce_gym.scene.builder import build_scene
+        from vlnce_gym.sensors.device import resolve_shader
         from vlnce_gym.sensors.panorama import PanoramaRig
 
         s = self.config.sensor
         # Build the new scene before the old one is released: when the last camera goes away
         # SAPIEN drops its compiled pipelines, and recompiling costs ~6 s on lavapipe.
-        built = build_scene(house)
+        built = build_scene(house, resolve_shader(s.shader))
         rig = PanoramaRig(built, s.width, s.height, s.num_views, s.hfov, s.camera_height,
                           s.depth, s.semantic, s.shader, s.rt_samples_per_pixel)
         self._built, self._rig = built, rig

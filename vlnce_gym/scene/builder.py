@@ -91,8 +91,13 @@ def _furniture_batch(obj) -> MeshBatch:
     return batch
 
 
-def build_scene(house: House, lighting: str = "default") -> BuiltScene:
-    """Create the SAPIEN scene of a house (render system only; nothing here needs physics)."""
+def build_scene(house: House, shader: str = "raster") -> BuiltScene:
+    """Create the SAPIEN scene of a house (render system only; nothing here needs physics).
+
+    ``shader`` is the resolved camera shader: the ray tracer traces shadows for every light, so
+    the closed house (it has a ceiling) gets a point light under the ceiling of each room; the
+    rasteriser lights the rooms with shadow-free directional lights, which cost far less.
+    """
     import sapien
 
     from vlnce_gym.sensors.device import ensure_render_device
@@ -102,6 +107,10 @@ def build_scene(house: House, lighting: str = "default") -> BuiltScene:
     scene.set_ambient_light([0.45, 0.45, 0.45])
     scene.add_directional_light([0.3, 0.2, -1.0], [0.75, 0.72, 0.68], shadow=False)
     scene.add_directional_light([-0.2, -0.4, -0.6], [0.25, 0.25, 0.28], shadow=False)
+    if shader == "rt":
+        for room in house.rooms:
+            scene.add_point_light([*room.center, WALL_HEIGHT - 0.3], [0.4 * room.area ** 0.5] * 3,
+                                  shadow=False)
     lut: dict[int, int] = {}
     shapes = 0
 
