@@ -46,6 +46,8 @@ AGENTS: dict[str, str] = {
     "random": "agents.simple:RandomAgent",
     "oracle": "agents.simple:OracleAgent",
     "forward": "agents.simple:ForwardAgent",
+    "cog-ga": "agents.cog_ga.agent:CogGAAgent",
+    "cma": "baselines.cma.agent:CMAAgent",
 }
 
 

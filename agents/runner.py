@@ -51,6 +51,9 @@ def run_episode(env: gym.Env, agent, episode_index: int) -> dict:
     stats = getattr(agent, "episode_stats", None)
     if callable(stats):
         record.update(stats())
+    trace = getattr(agent, "episode_trace", None)
+    if callable(trace):
+        record["_trace"] = trace()  # written to OUT/traces/, not into the JSON lines
     return record
 
 
@@ -73,6 +76,18 @@ def _run_in_worker(index: int) -> dict:
             error = f"{type(err).__name__}: {err}"
             trace = traceback.format_exc(limit=5)
     return {"episode_index": index, "error": error, "traceback": trace, "attempts": attempt}
+
+
+def write_trace(out: Path, record: dict, trace: dict) -> Path:
+    """An agent's per-episode trace (prompts, answers, choices...) as OUT/traces/<index>.json."""
+    folder = out / "traces"
+    folder.mkdir(exist_ok=True)
+    path = folder / f"{int(record['episode_index']):05d}.json"
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps({"episode_id": record.get("episode_id"), **trace}, indent=1, default=str))
+    tmp.replace(path)
+    record["trace"] = str(path.relative_to(out))
+    return path
 
 
 def load_records(path: Path) -> dict[int, dict]:
@@ -106,6 +121,9 @@ def evaluate(agent_spec: str, out_dir: str | Path, split: str = "val_unseen", ep
                unit="ep")
     with lines.open("a") as f:
         def record(r: dict) -> None:
+            trace = r.pop("_trace", None)
+            if trace is not None:
+                write_trace(out, r, trace)
             done[r["episode_index"]] = r
             f.write(json.dumps(r) + "\n")
             f.flush()

@@ -18,6 +18,11 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--agent", required=True,
                    help="comma-separated registered names (random, oracle, forward, ...) or import paths")
     p.add_argument("--agent-kwargs", default="{}", help="JSON keyword arguments for the agent(s)")
+    p.add_argument("--llm", default=None,
+                   help="LLM backend for LLM agents (cog-ga): embedded, scripted, hf:<path>, "
+                        "openai:<model>[@<base_url>]; same as --agent-kwargs '{\"llm\": ...}'")
+    p.add_argument("--checkpoint", default=None,
+                   help="checkpoint file for learned agents (cma); same as --agent-kwargs '{\"checkpoint\": ...}'")
     p.add_argument("--split", default="val_unseen")
     p.add_argument("--episodes", type=int, default=20, help="first N episodes of the split")
     p.add_argument("--workers", type=int, default=1)
@@ -42,6 +47,10 @@ def main(argv: list[str] | None = None) -> int:
     except json.JSONDecodeError as err:
         print(f"vlnce-eval: --env-kwargs/--agent-kwargs must be JSON objects ({err}).", file=sys.stderr)
         return 2
+    if args.llm:
+        agent_kwargs["llm"] = args.llm
+    if args.checkpoint:
+        agent_kwargs["checkpoint"] = args.checkpoint
     sensor = dict(env_kwargs.pop("sensor", {}))
     if args.resolution:
         sensor.update(width=args.resolution, height=args.resolution)
