@@ -114,7 +114,10 @@ class VLNCEWaypointEnv(gym.Env):
         self.called_stop = False
         self._done = False
         self._last_obs = self._observe()
-        return self._copy_obs(self._last_obs), self._info(invalid=False)
+        info = self._info(invalid=False)
+        # Privileged, for teachers and Cog-GA's reflection on the train split only.
+        info["reference_path"] = np.asarray(self.episode.reference_path, dtype=float)[:, :2].tolist()
+        return self._copy_obs(self._last_obs), info
 
     def step(self, action):
         """Take action 0 (STOP) or i (go to candidate i - 1)."""
