@@ -1,0 +1,217 @@
+"""Scene describer: for each candidate waypoint, a 'what' channel (landmark objects seen toward it)
+and a 'where' channel (the room type there), in the paper's format
+"In (direction), See (objects), Is (room type)".
+
+The default :class:`SemanticDescriber` reads only the observation: the semantic and depth views
+toward the candidate, object colours from the RGB pixels, and a room type *inferred from the
+visible objects* with the common-sense prior "what furniture is found in which room" (the kind of
+knowledge an LLM brings; it is not the house's room labels). :class:`ImageDescriber` asks a vision
+LLM about the RGB view instead, for RGB-only use.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vlnce_gym.scene.layout import FLOOR_COLORS
+from vlnce_gym.scene.objects import CATEGORIES, COLOR_NAMES, ROOM_FURNITURE
+
+DIRECTIONS = ("Front", "Left Front", "Left", "Left Rear", "Behind", "Right Rear", "Right", "Right Front")
+_STRUCTURE = {"void", "wall", "floor", "ceiling"}
+ROOM_NAMES = tuple(ROOM_FURNITURE)
+
+
+def direction_name(heading: float) -> str:
+    """One of the 8 directions for a heading relative to the agent (radians, + = left)."""
+    k = int(np.round(float(heading) / (np.pi / 4))) % 8
+    return DIRECTIONS[k]
+
+
+def direction_index(heading: float) -> int:
+    """1-8 (Front = 1, counter-clockwise), the paper's place-edge direction weight."""
+    return DIRECTIONS.index(direction_name(heading)) + 1
+
+
+def _room_prior() -> tuple[np.ndarray, dict[str, int]]:
+    """log P(object | room) from the furniture catalog, with a floor for unlisted objects."""
+    cats = [c for c in CATEGORIES if c not in _STRUCTURE]
+    index = {c: i for i, c in enumerate(cats)}
+    p = np.full((len(ROOM_NAMES), len(cats)), 0.02)
+    for r, room in enumerate(ROOM_NAMES):
+        for cat, prob in ROOM_FURNITURE[room]:
+            p[r, index[cat]] = max(p[r, index[cat]], prob)
+    p[:, index["door"]] = 0.5  # doors are everywhere: no evidence either way
+    return np.log(p / p.sum(axis=0, keepdims=True)), index
+
+
+_LOG_PRIOR, _CAT_INDEX = _room_prior()
+
+
+def infer_room(objects: list[str], min_evidence: float = 0.6) -> str:
+    """The most likely room type for a set of visible object categories ('unknown' if unclear)."""
+    idx = [_CAT_INDEX[o] for o in set(objects) if o in _CAT_INDEX and o != "door"]
+    if not idx:
+        return "unknown"
+    score = _LOG_PRIOR[:, idx].sum(axis=1)
+    order = np.argsort(score)[::-1]
+    if len(order) > 1 and score[order[0]] - score[order[1]] < np.log(1 + min_evidence):
+        return "unknown"
+    return ROOM_NAMES[int(order[0])]
+
+
+def nearest_color(rgb: np.ndarray, palette: dict[str, tuple[float, float, float]]) -> str:
+    """Name of the palette colour closest to a mean sRGB colour in [0, 1] (brightness-tolerant)."""
+    v = np.asarray(rgb, dtype=float)
+    best, best_d = "", np.inf
+    for name, ref in palette.items():
+        r = np.asarray(ref)
+        # compare chroma and brightness separately: lighting scales brightness more than hue
+        d = np.linalg.norm(v / (v.sum() + 1e-6) - r / (r.sum() + 1e-6)) * 3 + abs(v.mean() - r.mean())
+        if d < best_d:
+            best, best_d = name, d
+    return best
+
+
+@dataclass
+class WaypointDescription:
+    """What the describer says about one candidate waypoint."""
+
+    index: int  # candidate index (action = index + 1)
+    heading: float
+    distance: float
+    direction: str
+    objects: list[str] = field(default_factory=list)  # 'what': nearest first, colour-qualified
+    categories: list[str] = field(default_factory=list)
+    object_depth: dict[str, float] = field(default_factory=dict)  # category -> nearest metres
+    room: str = "unknown"  # 'where'
+    floor_color: str = ""
+
+    def text(self, with_distance: bool = False) -> str:
+        """'In Left Front, See: red sofa, tv, Is: living room'."""
+        see = ", ".join(self.objects[:5]) if self.objects else "nothing in particular"
+        where = self.room if self.room != "unknown" else "unknown room"
+        head = f"In {self.direction}" + (f" ({self.distance:.2f} m)" if with_distance else "")
+        return f"{head}, See: {see}, Is: {where}"
+
+
+class SemanticDescriber:
+    """Describes candidates from the semantic + depth + RGB views (no privileged labels)."""
+
+    def __init__(self, hfov_deg: float = 90.0, window_deg: float = 40.0, max_range: float = 6.0,
+                 min_pixels: float = 0.004) -> None:
+        """Angular window around each candidate, depth range, and the smallest object share kept."""
+        self.hfov = np.deg2rad(hfov_deg)
+        self.window = np.deg2rad(window_deg)
+        self.max_range = max_range
+        self.min_pixels = min_pixels
+
+    def _columns(self, heading: float, num_views: int, width: int) -> tuple[int, np.ndarray]:
+        step = 2 * np.pi / num_views
+        j = int(np.round(heading / step)) % num_views
+        offset = float(np.angle(np.exp(1j * (heading - j * step))))
+        f = (width / 2) / np.tan(self.hfov / 2)
+        cols = np.arange(width)
+        ang = np.arctan((width / 2 - cols - 0.5) / f)  # + = left of the view's centre
+        return j, np.abs(ang - offset) <= self.window / 2
+
+    def describe_direction(self, obs: dict, heading: float, distance: float, index: int) -> WaypointDescription:
+        """The description toward one heading."""
+        sem, depth, rgb = obs["semantic"], obs["depth"][..., 0], obs["rgb"]
+        j, cols = self._columns(heading, sem.shape[0], sem.shape[2])
+        s, d, c = sem[j][:, cols], depth[j][:, cols], rgb[j][:, cols].astype(float) / 255.0
+        near = (d > 0) & (d < max(self.max_range, distance + 2.0))
+        total = float(s.size)
+        found: list[tuple[float, str, float]] = []
+        for cid in np.unique(s[near]):
+            name = CATEGORIES[int(cid)] if 0 <= cid < len(CATEGORIES) else "void"
+            if name in _STRUCTURE:
+                continue
+            m = near & (s == cid)
+            share = m.sum() / total
+            if share < self.min_pixels:
+                continue
+            found.append((float(d[m].min()), name, share))
+        found.sort()
+        desc = WaypointDescription(index, float(heading), float(distance), direction_name(heading))
+        for dist, name, _ in found:
+            m = near & (s == CATEGORIES.index(name))
+            color = nearest_color(c[m].mean(axis=0), COLOR_NAMES) if name != "door" else ""
+            desc.objects.append(f"{color} {name}".strip())
+            desc.categories.append(name)
+            desc.object_depth[name] = round(dist, 2)
+        close = [n for dist, n, _ in found if dist < distance + 3.0]
+        desc.room = infer_room(close or desc.categories)
+        floor = near & (s == CATEGORIES.index("floor")) & (np.abs(d - distance) < 1.5)
+        if floor.sum() > 20:
+            desc.floor_color = nearest_color(c[floor].mean(axis=0), FLOOR_COLORS)
+        return desc
+
+    def describe(self, obs: dict) -> list[WaypointDescription]:
+        """One description per valid candidate."""
+        if "semantic" not in obs or "depth" not in obs:
+            raise ValueError("SemanticDescriber needs the semantic and depth views: keep "
+                             "sensor.semantic and sensor.depth on, or use ImageDescriber (vision LLM).")
+        out = []
+        for i, (h, dist, valid) in enumerate(obs["candidates"]):
+            if valid > 0.5:
+                out.append(self.describe_direction(obs, float(h), float(dist), i))
+        return out
+
+    def describe_here(self, obs: dict, radius: float = 3.0) -> WaypointDescription:
+        """The agent's own surroundings: every view, objects within ``radius`` metres."""
+        sem, depth = obs["semantic"], obs["depth"][..., 0]
+        near = (depth > 0) & (depth < radius)
+        counts: dict[str, float] = {}
+        for cid in np.unique(sem[near]):
+            name = CATEGORIES[int(cid)] if 0 <= cid < len(CATEGORIES) else "void"
+            if name not in _STRUCTURE:
+                counts[name] = float((near & (sem == cid)).sum())
+        cats = sorted(counts, key=counts.get, reverse=True)
+        desc = WaypointDescription(-1, 0.0, 0.0, "Here", list(cats), list(cats))
+        desc.room = infer_room(cats)
+        return desc
+
+
+class ImageDescriber:
+    """Asks a vision LLM (through the same backends) about the RGB view toward each candidate.
+
+    Use with a backend whose model accepts images (``openai:<vision model>``); one call per
+    candidate, so it is costly. The answer is parsed as "See: a, b, c; Is: room".
+    """
+
+    def __init__(self, llm, hfov_deg: float = 90.0) -> None:
+        """Bind the backend."""
+        self.llm = llm
+        self.sem = SemanticDescriber(hfov_deg)
+
+    @staticmethod
+    def _data_url(image: np.ndarray) -> str:
+        from PIL import Image
+
+        buf = io.BytesIO()
+        Image.fromarray(image).save(buf, format="PNG")
+        return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode()
+
+    def describe(self, obs: dict) -> list[WaypointDescription]:
+        """One description per valid candidate, from the view that contains it."""
+        out = []
+        views = obs["rgb"].shape[0]
+        for i, (h, dist, valid) in enumerate(obs["candidates"]):
+            if valid < 0.5:
+                continue
+            j = int(np.round(h / (2 * np.pi / views))) % views
+            msg = [{"role": "user", "content": [
+                {"type": "text", "text": "List the main objects in this picture and the room type. "
+                                         "Answer exactly as 'See: obj1, obj2; Is: room'."},
+                {"type": "image_url", "image_url": {"url": self._data_url(obs["rgb"][j])}}]}]
+            text = self.llm.complete(msg, max_tokens=48).text
+            see, _, room = text.partition("Is:")
+            objects = [o.strip(" .;") for o in see.replace("See:", "").split(",") if o.strip(" .;")]
+            d = WaypointDescription(i, float(h), float(dist), direction_name(h), objects, objects)
+            d.room = room.strip(" .;").lower() or "unknown"
+            out.append(d)
+        return out
