@@ -18,6 +18,7 @@ from __future__ import annotations
 import json
 import multiprocessing as mp
 import os
+import sys
 import time
 import traceback
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -139,15 +140,15 @@ def run_episode(env: gym.Env, agent, episode_index: int) -> dict:
 
 
 def _init_worker(env_kwargs: dict, agent_spec: str, agent_kwargs: dict, seed: int) -> None:
+    # One thread per worker: set before torch is first imported (an agent importing it later
+    # reads OMP_NUM_THREADS), and directly when it already is (importing it costs ~3 s).
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    try:
-        import torch
-
-        torch.set_num_threads(1)
-    except ImportError:  # pragma: no cover
-        pass
+    if "torch" in sys.modules:
+        sys.modules["torch"].set_num_threads(1)
     _WORKER["env"] = gym.make("VLNCE-Waypoint-v0", **env_kwargs)
     _WORKER["agent"] = make_agent(agent_spec, agent_kwargs, seed=seed)
+    if "torch" in sys.modules:
+        sys.modules["torch"].set_num_threads(1)
 
 
 def _run_in_worker(index: int) -> dict:
@@ -166,10 +167,19 @@ def _failed(index: int, err: BaseException, attempts: int) -> dict:
 
 
 def _run_processes(todo: list[int], workers: int, init_args: tuple, record) -> None:
-    """``workers`` local processes, one episode in flight each; a crash retries once."""
+    """``workers`` local processes, one episode in flight each; a crash retries once.
+
+    When a worker process dies, every episode in flight is suspect: each is retried alone,
+    so a second crash is its own, and only then is it recorded as failed.
+    """
     ctx = mp.get_context("forkserver")
+    try:
+        ctx.set_forkserver_preload(["agents.runner", "vlnce_gym.env"])
+    except (AttributeError, ValueError):  # pragma: no cover
+        pass
     crashes = {i: 0 for i in todo}
     pending = list(todo)
+    solo: set[int] = set()
     while pending:
         with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
                                  initargs=init_args) as ex:
@@ -177,20 +187,27 @@ def _run_processes(todo: list[int], workers: int, init_args: tuple, record) -> N
             broken = False
             while (pending and not broken) or running:
                 while pending and not broken and len(running) < workers:
+                    if running and (pending[0] in solo or solo & set(running.values())):
+                        break  # a suspect runs alone
                     i = pending.pop(0)
                     running[ex.submit(_run_in_worker, i)] = i
                 finished, _ = wait(running, return_when=FIRST_COMPLETED)
+                crashed = []
                 for fut in finished:
                     i = running.pop(fut)
                     try:
                         record(fut.result())
                     except Exception as err:  # noqa: BLE001 - BrokenProcessPool and the like
                         broken = True
-                        crashes[i] += 1
-                        if crashes[i] >= 2:
-                            record(_failed(i, err, crashes[i]))
-                        else:
-                            pending.insert(0, i)
+                        crashed.append((i, err))
+                for i, err in sorted(crashed):
+                    crashes[i] += 1
+                    if crashes[i] >= 2:
+                        record(_failed(i, err, crashes[i]))
+                    else:
+                        solo.add(i)
+                        pending.insert(0, i)
+                pending.sort(key=lambda j: (j not in solo, j))
 
 
 def _run_ray(todo: list[int], workers: int, init_args: tuple, record, address: str | None) -> None:

@@ -1,0 +1,138 @@
+"""The evaluation runner: per-step records, worker processes, crashes, kill + resume, Ray."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+from agents.base import AgentBase, make_agent
+from agents.runner import evaluate, load_records, run_episode
+
+ROOT = Path(__file__).resolve().parents[1]
+FAST = {"render": False}
+
+
+class CrashAgent(AgentBase):
+    """Kills its process (``mode="exit"``) or raises (``mode="raise"``) on the named episodes."""
+
+    def __init__(self, crash_on: tuple = (1,), mode: str = "exit") -> None:
+        self.crash_on, self.mode, self._moves = set(crash_on), mode, 0
+
+    def reset(self, obs, info) -> None:
+        self._moves = 0
+        if info["episode_index"] in self.crash_on:
+            if self.mode == "exit":
+                os._exit(3)
+            raise RuntimeError("boom on purpose")
+
+    def act(self, obs) -> int:
+        self._moves += 1
+        valid = np.flatnonzero(obs["action_mask"][1:])
+        return 0 if self._moves > 2 or len(valid) == 0 else int(valid[0]) + 1
+
+
+def test_record_has_per_step_story() -> None:
+    """Poses after every step, candidates offered in world coordinates, actions, timing split."""
+    env = gym.make("VLNCE-Waypoint-v0", split="val_unseen", **FAST)
+    r = run_episode(env, make_agent("oracle"), 2)
+    steps = r["steps"]
+    assert len(r["poses"]) == steps + 1 and len(r["offered"]) == steps == len(r["actions"])
+    assert r["actions"][-1] == 0 or steps == env.unwrapped.config.max_steps
+    assert np.allclose(r["poses"][-1][:2], r["path"][-1], atol=1e-2)
+    moved_to_offer = 0
+    for t, a in enumerate(r["actions"]):
+        if a == 0:
+            assert r["poses"][t + 1] == r["poses"][t]
+            continue
+        target = r["offered"][t][a - 1]
+        assert target is not None  # the oracle only picks valid candidates
+        # the walk ends at the waypoint unless it bumped into something on the way
+        moved_to_offer += np.linalg.norm(np.subtract(target, r["poses"][t + 1][:2])) < 0.3
+    assert moved_to_offer >= 1
+    assert set(r["timing"]) == {"render", "candidates", "decision", "env"}
+    assert r["timing"]["candidates"] > 0 and sum(r["timing"].values()) <= r["seconds"] + 1e-6
+    json.dumps(r)  # JSON-safe
+
+
+def test_workers_match_serial_and_merge_in_order(tmp_path) -> None:
+    """Two processes give the same records as one, and the file ends in episode order."""
+    s1 = evaluate("forward", tmp_path / "one", episodes=4, env_kwargs=FAST, progress=False)
+    s2 = evaluate("forward", tmp_path / "two", episodes=4, workers=2, env_kwargs=FAST, progress=False)
+    assert s2["backend"] == "processes" and s1["episodes"] == s2["episodes"] == 4
+    a = [json.loads(x) for x in (tmp_path / "one" / "episodes.jsonl").read_text().splitlines()]
+    b = [json.loads(x) for x in (tmp_path / "two" / "episodes.jsonl").read_text().splitlines()]
+    assert [r["episode_index"] for r in b] == [0, 1, 2, 3]
+    for x, y in zip(a, b):
+        assert x["poses"] == y["poses"] and x["spl"] == y["spl"]
+
+
+def test_crashed_worker_retried_once_then_failed(tmp_path) -> None:
+    """A worker that dies on one episode: that episode fails after 2 tries, no other is lost."""
+    s = evaluate("test_runner:CrashAgent", tmp_path, episodes=4, workers=2, env_kwargs=FAST,
+                 agent_kwargs={"crash_on": [1]}, progress=False)
+    recs = load_records(tmp_path / "episodes.jsonl")
+    assert sorted(recs) == [0, 1, 2, 3]
+    assert "worker crashed" in recs[1]["error"] and recs[1]["attempts"] == 2
+    assert all("error" not in recs[i] for i in (0, 2, 3))
+    assert s["failed"] == 1 and s["episodes"] == 3
+
+
+def test_raising_agent_recorded_then_retried_on_resume(tmp_path) -> None:
+    """An exception is recorded with its message; a later run retries it and keeps one line."""
+    evaluate("test_runner:CrashAgent", tmp_path, episodes=2, env_kwargs=FAST,
+             agent_kwargs={"crash_on": [0], "mode": "raise"}, progress=False)
+    recs = load_records(tmp_path / "episodes.jsonl")
+    assert "boom on purpose" in recs[0]["error"] and recs[0]["attempts"] == 2 and "error" not in recs[1]
+    evaluate("test_runner:CrashAgent", tmp_path, episodes=2, env_kwargs=FAST,
+             agent_kwargs={"crash_on": []}, progress=False)
+    lines = (tmp_path / "episodes.jsonl").read_text().splitlines()
+    assert [json.loads(x)["episode_index"] for x in lines] == [0, 1]
+    assert "error" not in json.loads(lines[0])
+
+
+def test_killed_run_resumes_without_loss_or_duplicates(tmp_path) -> None:
+    """SIGKILL a vlnce-eval run after a few episodes; the rerun completes every index once."""
+    out, n = tmp_path / "run", 8
+    cmd = [sys.executable, "-m", "scripts.evaluate", "--agent", "forward", "--episodes", str(n),
+           "--no-render", "--quiet", "--out", str(out)]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    lines = out / "episodes.jsonl"
+    deadline = time.time() + 40
+    while time.time() < deadline and (not lines.exists() or len(lines.read_text().splitlines()) < 3):
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    before = load_records(lines)
+    assert 3 <= len(before) < n, "the run should have been killed part-way"
+    subprocess.run(cmd, cwd=ROOT, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    indices = [json.loads(x)["episode_index"] for x in lines.read_text().splitlines()]
+    assert indices == list(range(n))
+    after = load_records(lines)
+    for i, r in before.items():  # finished work is kept, not redone
+        assert after[i]["seconds"] == r["seconds"]
+
+
+def test_ray_backend_matches_serial(tmp_path) -> None:
+    """Ray actors on a local instance started here give the serial run's records, in order."""
+    os.environ["RAY_AUTH_MODE"] = "disabled"  # read when ray is imported
+    import ray  # the ray extra, installed by scripts/setup.sh
+
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        s = evaluate("oracle", tmp_path / "ray", episodes=3, workers=2, env_kwargs=FAST,
+                     progress=False, ray=True)
+    finally:
+        ray.shutdown()
+    serial = evaluate("oracle", tmp_path / "serial", episodes=3, env_kwargs=FAST, progress=False)
+    assert s["backend"] == "ray" and s["episodes"] == 3 and s["failed"] == 0
+    a = load_records(tmp_path / "ray" / "episodes.jsonl")
+    b = load_records(tmp_path / "serial" / "episodes.jsonl")
+    assert list(a) == [0, 1, 2] and all(a[i]["poses"] == b[i]["poses"] for i in a)
+    assert s["sr"] == serial["sr"]
