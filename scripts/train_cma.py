@@ -1,0 +1,193 @@
+"""`vlnce-train-cma`: train the CMA baseline by DAgger (then optional PPO), resumable.
+
+    vlnce-train-cma --out runs/cma_train --resolution 32 --seed 0
+    vlnce-train-cma --out runs/cma_train --resume          # continue an interrupted run
+
+Round 0 is behaviour cloning on teacher rollouts (beta = 1); each later round rolls out a mix of
+learner and teacher (beta from --betas), labels every visited state with the teacher's action and
+refits on all data so far. After each round: a CSV row (OUT/log.csv), the training curve
+(OUT/curve.png: loss and val SR), the resumable state (OUT/state.pt, data shards in OUT/data/) and
+the best-by-val-SR policy written to --checkpoint.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+CSV_FIELDS = ["round", "beta", "episodes", "env_steps", "samples", "loss", "accuracy", "rollout_sr",
+              "val_sr", "val_spl", "val_ne", "wall_s"]
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    """Command-line options."""
+    p = argparse.ArgumentParser(prog="vlnce-train-cma", description=__doc__.splitlines()[0])
+    p.add_argument("--out", default="runs/cma_train", help="run folder (log, curve, state, data)")
+    p.add_argument("--checkpoint", default="baselines/cma/checkpoints/cma.pt",
+                   help="where the best policy (by val SR) is written")
+    p.add_argument("--resolution", type=int, default=32, help="render and policy input size, pixels")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--betas", default="1,0.5,0.25,0", help="teacher probability per round (round 0 = BC)")
+    p.add_argument("--episodes", default="250,150,150,150",
+                   help="train episodes per round (one number, or one per round)")
+    p.add_argument("--epochs", default="6,4,4,4", help="BC epochs per round (one, or one per round)")
+    p.add_argument("--batch-size", type=int, default=64)
+    p.add_argument("--lr", type=float, default=1e-3)
+    p.add_argument("--hidden", type=int, default=96)
+    p.add_argument("--val-split", default="val_unseen")
+    p.add_argument("--val-start", type=int, default=200,
+                   help="first validation episode (200+ keeps clear of the first 100 that are reported)")
+    p.add_argument("--val-episodes", type=int, default=30)
+    p.add_argument("--ppo-steps", type=int, default=0, help="optional PPO fine-tuning steps after DAgger")
+    p.add_argument("--resume", action="store_true", help="continue from OUT/state.pt")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    return p.parse_args(argv)
+
+
+def _per_round(text: str, rounds: int, cast=float) -> list:
+    vals = [cast(v) for v in str(text).split(",") if v.strip()]
+    if len(vals) == 1:
+        vals = vals * rounds
+    if len(vals) != rounds:
+        raise ValueError(f"give one value or {rounds} comma-separated values (one per round), got {text!r}.")
+    return vals
+
+
+def _train_indices(n_total: int, count: int, rng: np.random.Generator, houses: int = 60) -> list[int]:
+    """A random sample of train episodes, ordered by house so each house's scene is built once."""
+    picked = rng.choice(n_total, size=min(count, n_total), replace=False)
+    return sorted(int(i) for i in picked) if houses <= 0 else sorted((int(i) for i in picked),
+                                                                     key=lambda i: (i % houses, i))
+
+
+def _make_env(split: str, res: int):
+    import gymnasium as gym
+
+    import vlnce_gym  # noqa: F401
+
+    return gym.make("VLNCE-Waypoint-v0", split=split, render=True,
+                    sensor={"width": res, "height": res, "semantic": False})
+
+
+def _ppo_finetune(policy, args, log) -> None:
+    """PPO with the env reward, starting from the DAgger weights (in-policy mask)."""
+    from stable_baselines3 import PPO
+
+    from baselines.cma.checkpoint import policy_config
+    from baselines.cma.obs import CMAObservation
+    from baselines.cma.policy import CMAPolicy
+
+    cfg = policy_config(policy)
+    env = CMAObservation(_make_env("train", args.resolution), size=cfg["size"])
+    kwargs = {"features_extractor_kwargs": {k: cfg[k] for k in ("hidden", "embed", "view_dim")}}
+    model = PPO(CMAPolicy, env, n_steps=128, batch_size=64, n_epochs=4, learning_rate=1e-4,
+                policy_kwargs=kwargs, seed=args.seed, verbose=0, device="cpu")
+    model.policy.load_state_dict(policy.state_dict())
+    model.learn(args.ppo_steps, progress_bar=not args.quiet)
+    policy.load_state_dict(model.policy.state_dict())
+    log(f"PPO fine-tuning: {args.ppo_steps} env steps")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run (or resume) the training; exit code 0 on success, 2 on bad input."""
+    args = parse_args(argv)
+    betas = [float(b) for b in args.betas.split(",") if b.strip()]
+    try:
+        episodes = _per_round(args.episodes, len(betas), int)
+        epochs = _per_round(args.epochs, len(betas), int)
+    except ValueError as err:
+        print(f"vlnce-train-cma: {err}", file=sys.stderr)
+        return 2
+    import torch
+
+    from baselines.cma.bc import Buffer, rollout, train_epochs
+    from baselines.cma.checkpoint import build_policy, save_policy
+    from baselines.cma.plot import plot_curve
+
+    torch.set_num_threads(1)
+    out = Path(args.out)
+    (out / "data").mkdir(parents=True, exist_ok=True)
+    log_file = open(out / "train.log", "a")
+
+    def log(msg: str) -> None:
+        line = f"[{time.strftime('%H:%M:%S')}] {msg}"
+        print(line, flush=True)
+        log_file.write(line + "\n")
+        log_file.flush()
+
+    torch.manual_seed(args.seed)
+    rng = np.random.default_rng(args.seed)
+    policy = build_policy(args.resolution, hidden=args.hidden)
+    optimizer = torch.optim.Adam(policy.parameters(), lr=args.lr)
+    buffer, rows, start_round, wall0, best = Buffer(), [], 0, 0.0, -1.0
+    state_path = out / "state.pt"
+    if args.resume and state_path.is_file():
+        state = torch.load(state_path, weights_only=False)
+        policy.load_state_dict(state["policy"])
+        optimizer.load_state_dict(state["optimizer"])
+        rng.bit_generator.state = state["rng"]
+        start_round, wall0, best = state["round"] + 1, state["wall_s"], state["best"]
+        for r in range(start_round):
+            with np.load(out / "data" / f"round_{r}.npz") as shard:
+                buffer.extend({k: shard[k] for k in shard.files})
+        with open(out / "log.csv") as f:
+            rows = list(csv.DictReader(f))
+        log(f"resumed after round {start_round - 1}: {len(buffer)} samples")
+    elif not args.resume:
+        with open(out / "log.csv", "w", newline="") as f:
+            csv.DictWriter(f, CSV_FIELDS).writeheader()
+    t0 = time.perf_counter() - wall0
+    env = _make_env("train", args.resolution)
+    val_env = _make_env(args.val_split, args.resolution)
+    n_train = len(env.unwrapped.episodes)
+    env_steps = int(rows[-1]["env_steps"]) if rows else 0
+    val_idx = list(range(args.val_start, args.val_start + args.val_episodes))
+    for r in range(start_round, len(betas)):
+        shard = Buffer()
+        idx = _train_indices(n_train, episodes[r], rng)
+        roll = rollout(env, policy, idx, betas[r], args.resolution, rng, shard, not args.quiet,
+                       desc=f"round {r} rollouts (beta {betas[r]})")
+        env_steps += roll["env_steps"]
+        np.savez(out / "data" / f"round_{r}.npz", **shard.arrays())
+        buffer.extend(shard.arrays())
+        fit = train_epochs(policy, buffer.arrays(), optimizer, epochs[r], args.batch_size, rng,
+                           not args.quiet)
+        val = rollout(val_env, policy, val_idx, 0.0, args.resolution, rng, None, not args.quiet,
+                      desc="validation")
+        env_steps += val["env_steps"]
+        row = {"round": r, "beta": betas[r], "episodes": roll["episodes"], "env_steps": env_steps,
+               "samples": len(buffer), "loss": round(fit["loss"], 4), "accuracy": round(fit["accuracy"], 4),
+               "rollout_sr": round(roll["sr"], 4), "val_sr": round(val["sr"], 4),
+               "val_spl": round(val["spl"], 4), "val_ne": round(val["ne"], 3),
+               "wall_s": round(time.perf_counter() - t0, 1)}
+        rows.append(row)
+        with open(out / "log.csv", "a", newline="") as f:
+            csv.DictWriter(f, CSV_FIELDS).writerow(row)
+        plot_curve(rows, out / "curve.png")
+        meta = {"seed": args.seed, "resolution": args.resolution, "round": r, "env_steps": env_steps,
+                "samples": len(buffer), "val_sr": val["sr"], "val_split": args.val_split,
+                "val_episodes": val_idx, "wall_s": row["wall_s"], "args": vars(args)}
+        save_policy(policy, out / "last.pt", meta)
+        if val["sr"] >= best:
+            best = val["sr"]
+            save_policy(policy, args.checkpoint, meta)
+        torch.save({"policy": policy.state_dict(), "optimizer": optimizer.state_dict(),
+                    "rng": rng.bit_generator.state, "round": r, "wall_s": row["wall_s"], "best": best},
+                   state_path)
+        log(" ".join(f"{k}={v}" for k, v in row.items()))
+    if args.ppo_steps > 0:
+        _ppo_finetune(policy, args, log)
+        save_policy(policy, out / "ppo.pt", {"seed": args.seed, "ppo_steps": args.ppo_steps})
+    log(f"done: {env_steps} env steps, {time.perf_counter() - t0:.0f} s; best val SR {best:.3f} "
+        f"-> {args.checkpoint}")
+    log_file.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

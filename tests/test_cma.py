@@ -1,0 +1,183 @@
+"""Tests of the CMA baseline: policy forward on real observations, masking, BC, SB3, checkpoints."""
+
+from __future__ import annotations
+
+import csv
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+import vlnce_gym  # noqa: F401
+from baselines.cma.agent import CMAAgent
+from baselines.cma.bc import KEYS, Buffer, act, rollout, to_tensors, train_epochs
+from baselines.cma.checkpoint import DEFAULT_CHECKPOINT, build_policy, load_policy, save_policy
+from baselines.cma.obs import CMAObservation, History, policy_space, preprocess
+from baselines.cma.policy import MASKED_LOGIT
+
+RES = 16
+TINY = {"hidden": 32, "embed": 16, "view_dim": 32}
+
+
+@pytest.fixture(scope="module")
+def env():
+    """A rendering train env at 16x16 (one shader compile for the module)."""
+    e = gym.make("VLNCE-Waypoint-v0", split="train", render=True, max_steps=6,
+                 sensor={"width": RES, "height": RES, "semantic": False})
+    yield e
+    e.close()
+
+
+@pytest.fixture(scope="module")
+def samples(env):
+    """Teacher-labelled real policy observations from a few train episodes."""
+    buf = Buffer()
+    rollout(env, build_policy(RES, **TINY), [0, 61, 2], 1.0, RES, np.random.default_rng(0), buf,
+            progress=False)
+    return buf.arrays()
+
+
+def test_forward_pass_on_real_observations(samples):
+    torch.manual_seed(0)
+    policy = build_policy(RES, **TINY)
+    batch = to_tensors(samples)
+    logits = policy.action_logits(batch)
+    n = len(samples["label"])
+    assert n >= 8 and logits.shape == (n, 6)
+    mask = torch.as_tensor(samples["action_mask"]).bool()
+    assert torch.isfinite(logits[mask]).all() and (logits[mask].abs() < 1e3).all()
+    assert (logits[~mask] == MASKED_LOGIT).all()
+    actions, values, log_prob = policy(batch)
+    assert actions.shape == (n,) and values.shape == (n, 1) and torch.isfinite(log_prob).all()
+    assert samples["rgb"].shape[1:] == (12, 3, RES, RES) and samples["rgb"].any()  # really rendered
+    assert samples["instruction"][:, 0].min() > 0  # tokenized text
+
+
+def test_masking_never_selects_an_invalid_action():
+    torch.manual_seed(1)
+    policy = build_policy(RES, **TINY)
+    space = policy_space(RES, 5)
+    space.seed(0)
+    obs = [space.sample() for _ in range(64)]
+    for o in obs:
+        o["action_mask"][0] = 1  # STOP is always valid in the env
+    batch = to_tensors({k: np.stack([o[k] for o in obs]) for k in KEYS})
+    masks = batch["action_mask"].bool()
+    assert (~masks).any()  # some candidates are masked
+    with torch.no_grad():
+        dist = policy.get_distribution(batch)
+        for _ in range(50):
+            sampled = dist.sample()
+            assert masks[torch.arange(64), sampled].all()
+        assert masks[torch.arange(64), dist.mode()].all()
+    rng = np.random.default_rng(0)
+    for o in obs[:16]:
+        assert o["action_mask"][act(policy, o, deterministic=False, rng=rng)] == 1
+
+
+def test_a_few_hundred_bc_steps_lower_the_loss(samples):
+    torch.manual_seed(2)
+    policy = build_policy(RES, **TINY)
+    opt = torch.optim.Adam(policy.parameters(), lr=2e-3)
+    data = {k: v[:16] for k, v in samples.items()}
+    assert len(data["label"]) == 16
+    fit = train_epochs(policy, data, opt, 100, 8, np.random.default_rng(0), progress=False)  # 200 steps
+    assert fit["first_loss"] > 1.0
+    assert fit["loss"] < 0.5 * fit["first_loss"]
+    assert fit["accuracy"] > 0.8
+
+
+def test_sb3_ppo_learn_smoke_with_in_policy_mask(env):
+    from stable_baselines3 import PPO
+
+    from baselines.cma.policy import CMAPolicy
+
+    class CountInvalid(gym.Wrapper):
+        invalid = 0
+        steps = 0
+
+        def step(self, action):
+            out = self.env.step(action)
+            CountInvalid.invalid += int(out[4]["invalid_action"])
+            CountInvalid.steps += 1
+            return out
+
+    wrapped = CMAObservation(CountInvalid(env), size=RES)
+    model = PPO(CMAPolicy, wrapped, n_steps=32, batch_size=16, n_epochs=1, seed=0, device="cpu",
+                policy_kwargs={"features_extractor_kwargs": TINY})
+    before = [p.detach().clone() for p in model.policy.parameters()]
+    model.learn(32)
+    assert CountInvalid.steps >= 32 and CountInvalid.invalid == 0
+    assert any(not torch.equal(a, b) for a, b in zip(before, model.policy.parameters()))
+    assert callable(wrapped.action_masks) and wrapped.action_masks()[0]
+
+
+def test_saved_checkpoint_reloads_to_identical_actions(tmp_path, env):
+    torch.manual_seed(3)
+    policy = build_policy(RES, **TINY)
+    path = save_policy(policy, tmp_path / "cma.pt", {"note": "test"})
+    loaded, meta = load_policy(path)
+    assert meta == {"note": "test"}
+    agent = CMAAgent(checkpoint=str(path))
+    obs, info = env.reset(options={"episode_index": 3})
+    agent.reset(obs, info)
+    history = History()
+    for _ in range(4):
+        p = preprocess(obs, history.observation(), RES)
+        a = act(policy, p)
+        assert act(loaded, p) == a
+        assert agent.act(obs) == a
+        history.record(a, obs["candidates"])
+        obs, _, term, trunc, _ = env.step(a)
+        if term or trunc:
+            break
+    with pytest.raises(ValueError, match="not a CMA checkpoint"):
+        torch.save({"x": 1}, tmp_path / "bad.pt")
+        load_policy(tmp_path / "bad.pt")
+    with pytest.raises(FileNotFoundError, match="vlnce-train-cma"):
+        load_policy(tmp_path / "missing.pt")
+
+
+def test_agent_takes_raw_observations_at_any_resolution(env):
+    obs, info = env.reset(options={"episode_index": 5})
+    agent = CMAAgent()  # the shipped checkpoint
+    assert DEFAULT_CHECKPOINT.is_file() and DEFAULT_CHECKPOINT.stat().st_size < 5e6
+    for scale in (1, 3):  # 16 px and 48 px views of the same panorama
+        big = dict(obs)
+        big["rgb"] = obs["rgb"].repeat(scale, 1).repeat(scale, 2)
+        big["depth"] = obs["depth"].repeat(scale, 1).repeat(scale, 2)
+        agent.reset(big, info)
+        a = agent.act(big)
+        assert isinstance(a, int) and big["action_mask"][a] == 1
+
+
+def test_history_dead_reckons_moves_in_the_current_frame():
+    h = History()
+    cands = np.array([[0.0, 2.0, 1.0], [np.pi / 2, 1.0, 1.0], [0.0, 0.0, 0.0]], np.float32)
+    h.record(1, cands)           # 2 m straight ahead
+    h.record(3, cands)           # invalid candidate: no move
+    h.record(2, cands)           # turn left 90 degrees, 1 m
+    obs = h.observation()
+    assert obs[:, 5].sum() == 2
+    # most recent move first: it started 1 m behind the agent (agent now faces +y of the start frame)
+    np.testing.assert_allclose(obs[0, 3:5], [-1.0 / 5, 0.0], atol=1e-6)
+    np.testing.assert_allclose(obs[1, 3:5], [-1.0 / 5, 2.0 / 5], atol=1e-6)  # the start point
+    np.testing.assert_allclose(obs[0, :3], [1.0, 0.0, 1.0 / 3], atol=1e-6)
+
+
+def test_train_script_writes_log_curve_checkpoint_and_resumes(tmp_path):
+    from scripts.train_cma import main
+
+    out, ckpt = tmp_path / "run", tmp_path / "cma.pt"
+    common = ["--out", str(out), "--checkpoint", str(ckpt), "--resolution", "8", "--hidden", "16",
+              "--epochs", "1", "--val-episodes", "1", "--val-start", "0", "--quiet"]
+    assert main(common + ["--betas", "1", "--episodes", "1"]) == 0
+    assert main(common + ["--betas", "1,0", "--episodes", "1", "--resume"]) == 0
+    rows = list(csv.DictReader(open(out / "log.csv")))
+    assert [r["round"] for r in rows] == ["0", "1"]
+    assert int(rows[1]["env_steps"]) > int(rows[0]["env_steps"]) > 0
+    assert (out / "curve.png").stat().st_size > 1000 and (out / "data" / "round_1.npz").is_file()
+    policy, meta = load_policy(ckpt)
+    assert meta["resolution"] == 8 and policy.features_extractor.hidden == 16
+    assert main(common + ["--betas", "1,0", "--episodes", "1,2,3"]) == 2
