@@ -58,9 +58,14 @@ def panorama_strip(rgb: np.ndarray, candidates: np.ndarray | None = None,
     return np.concatenate([strip, bar], axis=0)
 
 
-def episode_frame(topdown: np.ndarray, strip: np.ndarray | None, width: int = 640) -> np.ndarray:
-    """The map above the strip, both scaled to ``width`` pixels, height even (video-safe)."""
+def episode_frame(topdown: np.ndarray, strip: np.ndarray | None, width: int = 640,
+                  caption: str | None = None) -> np.ndarray:
+    """A caption line, the map and the strip, scaled to ``width`` pixels, height even (video-safe)."""
     parts = [_fit(topdown, width)]
+    if caption:
+        line = np.full((22, width, 3), 255, np.uint8)
+        cv2.putText(line, caption, (6, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (20, 20, 20), 1, cv2.LINE_AA)
+        parts.insert(0, line)
     if strip is not None:
         parts.append(_fit(strip, width))
     frame = np.concatenate(parts, axis=0)
@@ -117,7 +122,7 @@ class RecordEpisode(gym.Wrapper):
         self.written: list[Path] = []
         self._recording = False
 
-    def _frame(self, obs: dict, chosen: int | None = None) -> np.ndarray:
+    def _frame(self, obs: dict, caption: str) -> np.ndarray:
         raw = self.env.unwrapped
         top = self.env.render() if getattr(raw, "render_mode", None) == "rgb_array" else None
         if top is None:
@@ -125,15 +130,16 @@ class RecordEpisode(gym.Wrapper):
 
             top = draw_topdown(raw.house, raw.episode, np.array(raw.trajectory), raw.pose,
                                obs.get("candidates"), raw.config.agent_radius)
-        strip = panorama_strip(obs["rgb"], obs.get("candidates"), chosen) if "rgb" in obs else None
-        return episode_frame(top, strip, self.width)
+        strip = panorama_strip(obs["rgb"], obs.get("candidates")) if "rgb" in obs else None
+        return episode_frame(top, strip, self.width, caption)
 
     def reset(self, **kwargs):
         """Start recording the new episode."""
         obs, info = self.env.reset(**kwargs)
         self._recording = self.episode_trigger is None or bool(self.episode_trigger(self.episodes_seen))
         self.episodes_seen += 1
-        self.frames = [self._frame(obs)] if self._recording else []
+        self.frames = [self._frame(obs, "start")] if self._recording else []
+        self._steps = 0
         self._index = info.get("episode_index", self.episodes_seen - 1)
         return obs, info
 
@@ -141,7 +147,10 @@ class RecordEpisode(gym.Wrapper):
         """Step and add a frame; at the episode's end write the file."""
         obs, reward, terminated, truncated, info = self.env.step(action)
         if self._recording:
-            self.frames.append(self._frame(obs, None))
+            self._steps += 1
+            what = "STOP" if int(action) == 0 else f"go to candidate {int(action)}"
+            end = " (end)" if terminated or truncated else ""
+            self.frames.append(self._frame(obs, f"step {self._steps}: {what}{end}"))
             if terminated or truncated:
                 name = f"{self.prefix}-{int(self._index):05d}.{self.fmt}"
                 self.written.append(write_video(self.folder / name, self.frames, self.fps))

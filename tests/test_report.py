@@ -1,0 +1,118 @@
+"""The HTML report (opened in headless Chromium) and the top-down map's overlays."""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from agents.base import AgentBase
+from agents.report import build_report, table_markdown
+from agents.runner import evaluate
+from vlnce_gym.episodes.splits import EpisodeSource
+from vlnce_gym.sensors.topdown import COGMAP, draw_topdown
+
+CHROMIUM = "/usr/bin/chromium"
+FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync",
+         "--virtual-time-budget=5000"]
+CHECK = """<script>window.addEventListener('load', function () {
+  var im = document.images, ok = 0;
+  for (var i = 0; i < im.length; i++) if (im[i].complete && im[i].naturalWidth > 0) ok++;
+  var t = document.querySelector('table.summary');
+  var d = document.createElement('div'); d.id = 'check';
+  d.textContent = ok + '/' + im.length + '/' + (t ? t.rows.length : 0) + '/' + (t ? t.offsetHeight : 0);
+  document.body.appendChild(d);
+});</script>"""
+
+
+class TraceAgent(AgentBase):
+    """Walks the first valid candidate twice, then stops; writes a Cog-GA-shaped trace."""
+
+    def reset(self, obs, info) -> None:
+        self.t = 0
+
+    def act(self, obs) -> int:
+        self.t += 1
+        valid = np.flatnonzero(obs["action_mask"][1:])
+        return 0 if self.t > 2 or len(valid) == 0 else int(valid[0]) + 1
+
+    def episode_stats(self) -> dict:
+        return {"llm_calls": self.t}
+
+    def episode_trace(self) -> dict:
+        places = [{"id": t, "step": t, "room": "hallway <&>", "objects": ["lamp"]} for t in range(self.t)]
+        edges = [{"u": t, "v": t + 1, "distance": 1.5, "direction": "front"} for t in range(self.t - 1)]
+        steps = [{"step": t, "sub_instruction": "walk <b>out</b>", "prompt": "Go (left)...",
+                  "answer": '{"choice": 1}', "choice": 1, "score": 0.5} for t in range(self.t)]
+        return {"steps": steps, "cognitive_map": {"places": places, "edges": edges}}
+
+
+def _chromium_check(page: Path, tmp_path: Path) -> tuple[int, int, int, int, str]:
+    probe = page.with_name("_probe_" + page.name)
+    probe.write_text(page.read_text().replace("</body>", CHECK + "</body>"))
+    dom = subprocess.run([CHROMIUM, *FLAGS, f"--user-data-dir={tmp_path / 'profile'}", "--dump-dom",
+                          probe.as_uri()], capture_output=True, text=True, timeout=60).stdout
+    m = re.search(r'id="check">(\d+)/(\d+)/(\d+)/(\d+)<', dom)
+    assert m, f"the check script did not run; DOM starts: {dom[:300]!r}"
+    return (*map(int, m.groups()), dom)
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory) -> Path:
+    """Two agents (one with a trace) on two episodes, report with strips at 32 px."""
+    root = tmp_path_factory.mktemp("cmp")
+    for name in ("test_report:TraceAgent", "forward"):
+        evaluate(name, root / name.replace(":", "_"), episodes=2, env_kwargs={"render": False},
+                 progress=False)
+    return build_report(root, root / "report", episodes=2, resolution=32, progress=False)
+
+
+@pytest.mark.render
+def test_report_renders_in_chromium(report, tmp_path) -> None:
+    """Index and episode pages load in headless Chromium: the table lays out, every image decodes."""
+    ok, total, rows, height, _ = _chromium_check(report, tmp_path)
+    assert rows == 3 and height > 0 and total == 0  # header + 2 agents; the index has no images
+    page = report.parent / "episode_00001.html"
+    ok, total, _, _, dom = _chromium_check(page, tmp_path)
+    n_actions = sum(len(json.loads(line)["actions"]) for run in ("test_report_TraceAgent", "forward")
+                    for line in (report.parents[1] / run / "episodes.jsonl").read_text().splitlines()[1:2])
+    assert total == 2 + n_actions and ok == total  # a map per agent + a strip per step
+    assert "Agent trace" in dom and "hallway &lt;&amp;&gt;" in dom and "walk &lt;b&gt;out&lt;/b&gt;" in dom
+    assert "Cognitive map" in dom and dom.count("Agent trace") == 1  # forward has none
+    # the probe itself can fail: a missing image is not counted as rendered
+    broken = page.with_name("broken.html")
+    broken.write_text(page.read_text().replace("</body>", "<img src='img/nope.png'></body>"))
+    ok2, total2, *_ = _chromium_check(broken, tmp_path)
+    assert total2 == total + 1 and ok2 == total
+
+
+def test_report_table_and_links(report) -> None:
+    """The summary lists both agents; LLM calls/step only where the agent counted them."""
+    html = report.read_text()
+    assert "episode_00000.html" in html and "episode_00001.html" in html
+    md = table_markdown([{"agent": "a", "episodes": 2, "failed": 0, "sr": 0.5, "llm_calls_per_step": 1.0},
+                         {"agent": "b", "episodes": 2, "failed": 1, "sr": 0.0}])
+    assert "LLM calls/step" in md and "| a | 2 | 0 |" in md and [c.strip() for c in md.splitlines()[-1].split("|")].count("-") == 9
+
+
+def test_topdown_overlays() -> None:
+    """The cognitive map is drawn at the recorded per-step positions; the old call still works."""
+    src = EpisodeSource("val_unseen")
+    ep = src[0]
+    house = src.house_of(ep)
+    start = np.array([*ep.start_position[:2], ep.start_yaw])
+    poses = [start, start + [1.0, 0, 0]]
+    plain = draw_topdown(house, ep, np.array([start[:2]]), start)
+    cmap = {"places": [{"id": 0, "step": 0, "room": "x"}, {"id": 1, "step": 1}],
+            "edges": [{"u": 0, "v": 1}]}
+    full = draw_topdown(house, ep, np.array([start[:2]]), start, step_poses=poses,
+                        offered=[[[start[0] + 1, start[1]], None]], actions=[1], cognitive_map=cmap,
+                        legend=True, object_labels=True)
+    purple = lambda im: np.all(im == COGMAP, axis=-1)  # noqa: E731
+    assert not purple(plain).any() and purple(full).sum() > 30
+    assert full.shape[0] > plain.shape[0] and full.shape[1] == plain.shape[1]  # legend row
