@@ -70,6 +70,23 @@ def parse_targets(text: str) -> SubInstruction:
     return sub
 
 
+def _merge_bare_turns(subs: list[SubInstruction]) -> list[SubInstruction]:
+    """Fold a step that names no room or object ('turn right') into the step after it."""
+    out: list[SubInstruction] = []
+    carry = ""
+    for k, sub in enumerate(subs):
+        bare = not (sub.where or sub.what or sub.leave) and k + 1 < len(subs)
+        if bare:
+            carry = f"{carry} {sub.text} and".strip()
+            continue
+        if carry:
+            merged = parse_targets(f"{carry} {sub.text[0].lower()}{sub.text[1:]}")
+            sub = merged
+            carry = ""
+        out.append(sub)
+    return out
+
+
 def rule_split(instruction: str) -> list[str]:
     """Split at clause boundaries followed by a motion verb ('..., then turn left ...')."""
     parts = [p.strip(" .,") for p in _CLAUSE.split(instruction) if p and p.strip(" .,")]
@@ -110,13 +127,16 @@ class InstructionProcessor:
         if not steps:
             self.split_fallbacks += 1
             steps = rule_split(instruction)
-        self.subs = [parse_targets(s) for s in steps]
-        # an 'exit X' step with no room to reach aims at the next step's room
+        self.subs = _merge_bare_turns([parse_targets(s) for s in steps])
+        # an 'exit X' step aims at the next step's room; 'pass the sofa' stays in the current one
         for k, sub in enumerate(self.subs):
             if not sub.where:
                 nxt = next((s for s in self.subs[k + 1:] if s.where), None)
+                prev = next((s for s in reversed(self.subs[:k]) if s.where), None)
                 if sub.leave and nxt is not None:
                     sub.where, sub.where_floor = nxt.where, nxt.where_floor
+                elif sub.what and prev is not None and not _STOP.search(sub.text):
+                    sub.where, sub.where_floor = prev.where, prev.where_floor
         stop_at = max((k for k, s in enumerate(self.subs) if _STOP.search(s.text)), default=len(self.subs) - 1)
         self.subs = self.subs[: stop_at + 1]
         self.subs[-1].is_last = True

@@ -1,0 +1,77 @@
+"""Cog-GA end to end on the real env (48 px views, scripted backend) and one step of the embedded LLM."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import pytest
+
+import vlnce_gym  # noqa: F401
+from agents.base import make_agent
+from agents.runner import evaluate, run_episode
+
+pytestmark = pytest.mark.render
+ENV = {"split": "val_seen", "sensor": {"width": 48, "height": 48}}
+FAST = {"llm": "scripted", "embedder": "hash", "cache": None, "memory": None}
+
+
+@pytest.fixture(scope="module")
+def env():
+    e = gym.make("VLNCE-Waypoint-v0", **ENV)
+    yield e
+    e.close()
+
+
+def test_episode_trace_stats_and_map(env):
+    agent = make_agent("cog-ga", FAST)
+    rec = run_episode(env, agent, 0)
+    trace = rec.pop("_trace")
+    assert rec["llm_calls"] >= rec["steps"]  # one split call + one planning call per step
+    assert rec["llm_calls"] <= 2 * rec["steps"] + 1
+    assert len(trace["steps"]) == rec["steps"]
+    first = trace["steps"][0]
+    assert first["prompt"].startswith("Instruction: ") and first["options"][0].startswith("STOP")
+    assert first["choice"] == first["action"]
+    places = trace["cognitive_map"]["places"]
+    assert [p["step"] for p in places] == list(range(len(places)))
+    assert len(places) >= rec["steps"]  # a place per step (the last one after STOP is not added)
+    json.dumps(trace)
+
+
+def test_ablation_switches(env):
+    obs, info = env.reset(options={"episode_index": 1})
+    no_rat = make_agent("cog-ga", dict(FAST, rationalization=False))
+    no_rat.reset(obs, info)
+    no_rat.act(obs)
+    step = no_rat.episode_trace()["steps"][0]
+    assert step["rationalized"] == step["sub_instruction"]
+    no_map = make_agent("cog-ga", dict(FAST, cognitive_map=False))
+    no_map.reset(obs, info)
+    no_map.act(obs)
+    assert "History (your path so far):\n(not kept)" in no_map.episode_trace()["steps"][0]["prompt"]
+    assert make_agent("cog-ga", dict(FAST, reflection="off")).memory is None
+    with pytest.raises(ValueError, match="reflection must be"):
+        make_agent("cog-ga", dict(FAST, reflection="sometimes"))
+
+
+def test_online_reflection_writes_a_memory_file(tmp_path):
+    out = tmp_path / "mem.json"
+    summary = evaluate("cog-ga", tmp_path / "run", "train", 1, 1, {"sensor": {"width": 48, "height": 48}},
+                       dict(FAST, reflection="online", memory_out=str(out)), progress=False)
+    assert summary["failed"] == 0
+    data = json.loads(out.read_text())
+    assert data["memories"] and all(m["value"] in (1.0, -1.0) for m in data["memories"])
+    rec = json.loads((tmp_path / "run" / "episodes.jsonl").read_text().splitlines()[0])
+    assert rec["reflection"] == "online" and (tmp_path / "run" / rec["trace"]).exists()
+
+
+def test_embedded_model_takes_a_step(env, tmp_path):
+    obs, info = env.reset(options={"episode_index": 2})
+    agent = make_agent("cog-ga", {"llm": "embedded", "cache": str(tmp_path / "c.sqlite"), "memory": None})
+    agent.reset(obs, info)
+    a = agent.act(obs)
+    assert 0 <= a <= 5 and obs["action_mask"][a] == 1
+    stats = agent.episode_stats()
+    assert stats["llm_calls"] == 2 and stats["prompt_tokens"] > 50  # split + plan
+    assert "llm" in agent.episode_trace()["steps"][0]["scores"]

@@ -1,0 +1,102 @@
+"""LLM backends: counting, prompt cache, parsing, the OpenAI-compatible path against a loopback server."""
+
+from __future__ import annotations
+
+import json
+import threading
+from http.server import BaseHTTPRequestHandler, HTTPServer
+
+import pytest
+
+from agents.cog_ga.llm import PromptCache, make_llm
+from agents.cog_ga.llm.parsing import parse_index
+
+
+def test_parse_index_json_then_regex_then_none():
+    assert parse_index('sure: {"index": 2}', 4) == 2
+    assert parse_index("I pick option 3 because", 4) == 3
+    assert parse_index('{"index": 9} or 1', 4) == 1  # out of range JSON, regex finds 1
+    assert parse_index("no idea", 4) is None
+    assert parse_index("I will STOP here", 4, stop_index=0) == 0
+
+
+def test_scripted_counts_calls_and_tokens():
+    llm = make_llm("scripted", responses=["one two three"])
+    r = llm.complete([{"role": "user", "content": "a b c d"}])
+    assert r.text == "one two three"
+    c = llm.choose("go to the kitchen", ["bedroom bed", "kitchen fridge", "hall"])
+    assert c.index == 1
+    s = llm.reset_stats()
+    assert (s.llm_calls, s.prompt_tokens, s.completion_tokens) == (2, 4 + 4, 3)
+    assert llm.stats.llm_calls == 0
+
+
+def test_prompt_cache_makes_a_rerun_free(tmp_path):
+    llm = make_llm("scripted", cache=tmp_path / "c.sqlite", responses=["first", "second"])
+    msgs = [{"role": "user", "content": "split this"}]
+    assert llm.complete(msgs).text == "first"
+    assert llm.complete(msgs).text == "first"  # identical prompt -> cached answer, not 'second'
+    llm.choose("p", ["a", "b"])
+    llm.choose("p", ["a", "b"])
+    assert llm.stats.llm_calls == 2 and llm.stats.cache_hits == 2
+    again = make_llm("scripted", cache=tmp_path / "c.sqlite", responses=["other"])
+    assert again.complete(msgs).text == "first" and again.stats.llm_calls == 0
+    assert len(PromptCache(tmp_path / "c.sqlite")) == 2
+
+
+def test_bad_specs_and_messages_say_what_to_do():
+    with pytest.raises(ValueError, match="embedded"):
+        make_llm("gpt5")
+    with pytest.raises(ValueError, match="role"):
+        make_llm("scripted").complete([{"content": "x"}])
+    with pytest.raises(FileNotFoundError, match="not downloaded"):
+        make_llm("hf:/nonexistent/model")
+
+
+class _Fake(BaseHTTPRequestHandler):
+    answers: list[str] = []
+    seen: list[dict] = []
+
+    def do_POST(self):  # noqa: N802 - http.server API
+        body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
+        _Fake.seen.append(body)
+        text = _Fake.answers.pop(0) if _Fake.answers else "?"
+        out = {"id": "x", "object": "chat.completion", "created": 0, "model": body["model"],
+               "choices": [{"index": 0, "finish_reason": "stop",
+                            "message": {"role": "assistant", "content": text}}],
+               "usage": {"prompt_tokens": 11, "completion_tokens": 3, "total_tokens": 14}}
+        data = json.dumps(out).encode()
+        self.send_response(200)
+        self.send_header("Content-Type", "application/json")
+        self.send_header("Content-Length", str(len(data)))
+        self.end_headers()
+        self.wfile.write(data)
+
+    def log_message(self, *args):
+        pass
+
+
+@pytest.fixture()
+def fake_server():
+    server = HTTPServer(("127.0.0.1", 0), _Fake)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    yield f"http://127.0.0.1:{server.server_port}/v1"
+    server.shutdown()
+
+
+def test_openai_backend_real_sdk_path(fake_server):
+    _Fake.answers = ["1. Exit the bedroom.\n2. Stop by the bed.", "blah", '{"index": 2}', "x", "y", "z"]
+    llm = make_llm(f"openai:tiny@{fake_server}", max_retries=0)
+    assert llm.complete([{"role": "user", "content": "split"}]).text.startswith("1. Exit")
+    c = llm.choose("where?", ["STOP", "kitchen", "bedroom"])  # 'blah' unreadable, retried, then 2
+    assert c.index == 2 and llm.stats.llm_calls == 2 and llm.stats.prompt_tokens == 11 * 3
+    bad = llm.choose("again?", ["STOP", "kitchen"])  # three unreadable answers: counted failure
+    assert bad.index == -1 and llm.stats.parse_failures == 1
+    assert _Fake.seen[1]["model"] == "tiny" and "JSON" in _Fake.seen[1]["messages"][0]["content"]
+
+
+def test_openai_without_key_or_server_explains(monkeypatch):
+    monkeypatch.delenv("OPENAI_API_KEY", raising=False)
+    monkeypatch.delenv("OPENAI_BASE_URL", raising=False)
+    with pytest.raises(RuntimeError, match="OPENAI_API_KEY"):
+        make_llm("openai:gpt-4o-mini").complete([{"role": "user", "content": "hi"}])
