@@ -51,12 +51,15 @@ def table_html(summaries: list[dict]) -> str:
     return f'<table class="summary"><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
 
 
+MAP_SCALE = 60  # pixels per metre of the report's maps
 CSS = """body{font-family:sans-serif;margin:1.5em;max-width:1400px;color:#222}
 table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #bbb;padding:3px 7px;text-align:right}
 th{background:#eee}td:first-child{text-align:left}.agent{border-top:2px solid #888;margin-top:1.5em}
 img{max-width:100%;image-rendering:auto}.strip{display:block;margin:2px 0 8px}
 .ok{color:#070}.bad{color:#a00}pre{white-space:pre-wrap;background:#f6f6f6;padding:6px;font-size:85%}
-.instr{font-size:110%;background:#f3f7ff;padding:8px;border-left:4px solid #36c}"""
+.instr{font-size:110%;background:#f3f7ff;padding:8px;border-left:4px solid #36c}
+.row{display:flex;gap:14px;align-items:flex-start}.mapcol{flex:0 0 44%}.steps{flex:1;min-width:0}
+.steps div{font-size:85%;color:#444}"""
 
 
 def _page(title: str, body: str) -> str:
@@ -164,14 +167,16 @@ def _agent_section(agent: str, run: Path, record: dict, index: int, img: Path, s
     poses = np.asarray(record.get("poses") or [[*p, 0.0] for p in record["path"]], dtype=float)
     top = draw_topdown(source.house_of(episode), episode, np.asarray(record["path"]), poses[-1], None,
                        step_poses=poses, offered=record.get("offered"), actions=record.get("actions"),
-                       cognitive_map=(trace or {}).get("cognitive_map"), object_labels=True, legend=True)
+                       cognitive_map=(trace or {}).get("cognitive_map"), object_labels=True, legend=True,
+                       scale=MAP_SCALE)
     map_name = f"{index:05d}_{slug}_map.png"
     _save(top, img / map_name)
     metrics = " ".join(f"{h}={record[k]:.2f}" for k, h, _ in COLUMNS[:8] if k in record)
     ok = "ok" if record.get("sr") else "bad"
     out = [f"<div class='agent'><h3>{html.escape(agent)} <span class='{ok}'>"
            f"{'success' if record.get('sr') else 'failure'}</span></h3><p>{html.escape(metrics)}</p>",
-           f"<img class='map' src='img/{map_name}' alt='map {html.escape(agent)}'>"]
+           f"<div class='row'><div class='mapcol'><img class='map' src='img/{map_name}' "
+           f"alt='map {html.escape(agent)}'></div><div class='steps'>"]
     if replay is not None:
         strips, matched = replay.strips(record)
         if not matched:
@@ -183,6 +188,7 @@ def _agent_section(agent: str, run: Path, record: dict, index: int, img: Path, s
             act = record["actions"][t]
             out.append(f"<div>step {t}: action {act} ({'STOP' if act == 0 else f'candidate {act}'})</div>"
                        f"<img class='strip' src='img/{name}' alt='step {t}'>")
+    out.append("</div></div>")
     out.append(_trace_html(trace))
     out.append("</div>")
     return "".join(out)

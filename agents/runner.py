@@ -123,6 +123,8 @@ def run_episode(env: gym.Env, agent, episode_index: int) -> dict:
         **info["vln"],
         "invalid_actions": info["invalid_actions"],
         "seconds": seconds,
+        "finished_at": time.time(),
+        "worker": os.getpid(),
         "decision_seconds": decide,
         "timing": {k: round(v, 5) for k, v in timing.items()},
         "path": [[round(float(p[0]), 3), round(float(p[1]), 3)] for p in raw.trajectory],
