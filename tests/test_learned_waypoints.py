@@ -84,7 +84,7 @@ def test_target_heatmap_peaks_and_obstacle_mask() -> None:
 
 def test_nms_on_hand_made_heatmaps_gives_candidates() -> None:
     """Separate peaks become candidates strongest first; close ones merge across the wrap; k caps."""
-    pred = LearnedWaypointPredictor(window=(9, 12), threshold=0.1)
+    pred = LearnedWaypointPredictor(window=(9, 12), threshold=0.1)  # (not the default 0.02)
     heat = np.zeros((NUM_HEADINGS, 12))
     bump(heat, 30, 7, 0.9)   # +90 deg at 2.0 m
     bump(heat, 119, 3, 0.5)  # -3 deg at 1.0 m ...
@@ -149,12 +149,12 @@ def test_missing_checkpoint_and_missing_depth_errors(tmp_path, shipped) -> None:
 @pytest.mark.render
 def test_env_end_to_end_with_shipped_checkpoint_in_free_space() -> None:
     """On test houses the shipped network's candidates all lie in free space; steps work."""
-    env = gym.make("VLNCE-Waypoint-v0", split="test", waypoint_predictor="learned", max_steps=4,
-                   sensor={"width": 64, "height": 64, "semantic": False})
-    ref = gym.make("VLNCE-Waypoint-v0", split="test", render=False)
+    sensor = {"width": 64, "height": 64, "semantic": False}
+    env = gym.make("VLNCE-Waypoint-v0", split="test", waypoint_predictor="learned", max_steps=4, sensor=sensor)
+    ref = gym.make("VLNCE-Waypoint-v0", split="test", waypoint_predictor="oracle", max_steps=4, sensor=sensor)
     assert env.observation_space == ref.observation_space and env.action_space == ref.action_space
     n_cands = 0
-    for episode in (0, 18):  # two different houses
+    for episode in (0, 18):  # two episodes in one test house (18 houses: episode 18 is in house 0)
         obs, info = env.reset(options={"episode_index": episode})
         done = False
         while not done:
@@ -168,3 +168,29 @@ def test_env_end_to_end_with_shipped_checkpoint_in_free_space() -> None:
             done = term or trunc
         assert "vln" in info and info["steps"] >= 1
     assert n_cands >= 10
+
+
+def test_depth_free_runs_by_hand() -> None:
+    """A wall 1 m ahead stops the disc at 1 - r; open headings run to 3 m; a point 0.19 m behind
+    stops only the headings toward it."""
+    from vlnce_gym.waypoints.clearance import depth_free_runs
+
+    wall = np.stack([np.full(81, 1.0), np.linspace(-2, 2, 81)], axis=1)
+    behind = np.array([[-0.19, 0.0]])  # just outside the disc, behind the agent
+    runs = depth_free_runs(np.concatenate([wall, behind]), clearance=0.18)
+    assert runs[0] == pytest.approx(0.82, abs=1e-6)
+    assert runs[30] == pytest.approx(3.0) and runs[90] == pytest.approx(3.0)
+    assert runs[60] == pytest.approx(0.01) and runs[45] < 0.1 and runs[35] == pytest.approx(3.0)
+    assert 0.82 < runs[10] < 1.0 / np.cos(np.deg2rad(30)) - 0.1  # along +30 deg the wall is farther
+
+
+def test_depth_points_of_a_round_room() -> None:
+    """A panorama with planar depth 1.5 m everywhere gives obstacle points 1.5-2.1 m away, all around."""
+    from vlnce_gym.waypoints.clearance import depth_free_runs, depth_points
+
+    pts = depth_points(np.full((12, 8, 8, 1), 1.5, dtype=np.float32))
+    r = np.linalg.norm(pts, axis=1)
+    assert len(pts) == 12 * 8 and r.min() == pytest.approx(1.5 * np.hypot(1, 0.125), rel=1e-4)
+    assert r.max() <= 1.5 * np.sqrt(2) + 1e-6
+    runs = depth_free_runs(pts, 0.18)
+    assert np.all((runs > 1.2) & (runs < 2.0))

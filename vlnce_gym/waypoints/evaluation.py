@@ -66,7 +66,7 @@ def summarize(rows: list[dict], times_ms: list[float]) -> dict:
 
 def evaluate_waypoints(predictor: WaypointPredictor, split: str = "val_unseen", houses: int = 0,
                        poses_per_house: int = 20, k: int = 5, resolution: int = 64, salt: int = 9,
-                       progress: bool = True) -> dict:
+                       progress: bool = True, seeds: tuple[int, ...] | None = None) -> dict:
     """Render panoramas at sampled free poses of a split's houses and score the predictor.
 
     Args:
@@ -78,6 +78,7 @@ def evaluate_waypoints(predictor: WaypointPredictor, split: str = "val_unseen", 
         resolution: Render resolution (px per view).
         salt: Pose sampling salt (differs from the training data's).
         progress: Show a progress bar.
+        seeds: House seeds to use instead of the split's (e.g. held-out training houses).
 
     Returns:
         The figures of :func:`summarize`.
@@ -87,7 +88,7 @@ def evaluate_waypoints(predictor: WaypointPredictor, split: str = "val_unseen", 
     from vlnce_gym.scene.house import generate_house
     from vlnce_gym.sensors.panorama import PanoramaRig
 
-    seeds = get_split(split).house_seeds
+    seeds = tuple(seeds) if seeds else get_split(split).house_seeds
     seeds = seeds[:houses] if houses else seeds
     oracle, rows, times, alive = OracleWaypointPredictor(), [], [], None
     for seed in tqdm(seeds, desc=f"waypoints ({split})", disable=not progress):

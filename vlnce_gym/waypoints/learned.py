@@ -25,8 +25,8 @@ class LearnedWaypointPredictor:
     """Candidates from a trained heatmap network (see the module docstring)."""
 
     def __init__(self, checkpoint: str | Path | None = None, window: tuple[int, int] = (9, 12),
-                 threshold: float = 0.1, min_distance: float = 0.5, depth_check: bool = True,
-                 clearance: float = 0.22) -> None:
+                 threshold: float = 0.02, min_distance: float = 0.5, depth_check: bool = True,
+                 clearance: float = 0.18) -> None:
         """Checkpoint (the shipped one when None), NMS window and threshold, shortest candidate,
         whether to mask the heatmap by depth free runs and the disc radius used for them."""
         self.checkpoint = Path(checkpoint) if checkpoint else DEFAULT_CHECKPOINT
