@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from agents.runner import load_records, summarize_records
+from vlnce_gym.sensors.topdown import place_label
 
 COLUMNS = (("ne", "NE", 2), ("tl", "TL", 2), ("sr", "SR", 3), ("osr", "OSR", 3), ("spl", "SPL", 3),
            ("ndtw", "nDTW", 3), ("sdtw", "SDTW", 3), ("steps", "steps", 2),
@@ -59,7 +60,8 @@ img{max-width:100%;image-rendering:auto}.strip{display:block;margin:2px 0 8px}
 .ok{color:#070}.bad{color:#a00}pre{white-space:pre-wrap;background:#f6f6f6;padding:6px;font-size:85%}
 .instr{font-size:110%;background:#f3f7ff;padding:8px;border-left:4px solid #36c}
 .row{display:flex;gap:14px;align-items:flex-start}.mapcol{flex:0 0 44%}.steps{flex:1;min-width:0}
-.steps div{font-size:85%;color:#444}"""
+.steps div{font-size:85%;color:#444}
+table.trace td,table.trace th{text-align:left;vertical-align:top;font-size:90%}table.trace pre{margin:0}"""
 
 
 def _page(title: str, body: str) -> str:
@@ -126,11 +128,14 @@ def _trace_html(trace: dict | None) -> str:
         parts.append("<table class='trace'><tr><th>step</th><th>sub-instruction</th><th>choice</th>"
                      "<th>answer</th><th>prompt</th></tr>")
         for s in steps:
-            extra = {k: v for k, v in s.items() if k not in ("step", "sub_instruction", "prompt", "answer", "choice")}
+            shown = ("step", "sub_instruction", "prompt", "answer", "choice")
+            extra = {k: v for k, v in s.items() if k not in shown}
+            choice = s.get("choice", s.get("action", ""))
             prompt = html.escape(str(s.get("prompt", "")))
-            more = f"<pre>{html.escape(json.dumps(extra, indent=1, default=str))}</pre>" if extra else ""
+            more = (f"<details><summary>more ({html.escape(', '.join(extra))})</summary><pre>"
+                    f"{html.escape(json.dumps(extra, default=str))}</pre></details>") if extra else ""
             parts.append(f"<tr><td>{s.get('step', '')}</td><td>{html.escape(str(s.get('sub_instruction', '')))}</td>"
-                         f"<td>{html.escape(str(s.get('choice', '')))}</td>"
+                         f"<td>{html.escape(str(choice))}</td>"
                          f"<td><pre>{html.escape(str(s.get('answer', '')))}</pre></td>"
                          f"<td><details><summary>prompt</summary><pre>{prompt}</pre></details>{more}</td></tr>")
         parts.append("</table>")
@@ -138,11 +143,11 @@ def _trace_html(trace: dict | None) -> str:
     if cmap.get("places"):
         parts.append("<h4>Cognitive map</h4><table><tr><th>place</th><th>step</th><th>room</th><th>objects</th></tr>")
         for p in cmap["places"]:
-            parts.append(f"<tr><td>P{html.escape(str(p.get('id')))}</td><td>{p.get('step', '')}</td>"
+            parts.append(f"<tr><td>{html.escape(place_label(p.get('id')))}</td><td>{p.get('step', '')}</td>"
                          f"<td>{html.escape(str(p.get('room', '')))}</td>"
                          f"<td>{html.escape(', '.join(map(str, p.get('objects', []))))}</td></tr>")
         parts.append("</table>")
-        edges = ", ".join(f"P{e.get('u')}-P{e.get('v')} ({e.get('direction', '')}, {e.get('distance', '')})"
+        edges = ", ".join(f"{place_label(e.get('u'))}-{place_label(e.get('v'))} ({e.get('direction', '')}, {e.get('distance', '')})"
                           for e in cmap.get("edges", []))
         if edges:
             parts.append(f"<p>edges: {html.escape(edges)}</p>")

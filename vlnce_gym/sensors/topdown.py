@@ -169,10 +169,16 @@ def _draw_cognitive_map(img, f: _Frame, cmap: dict, step_poses, scale: float) ->
         if p is None:
             continue
         cv2.circle(img, p, max(5, int(scale / 6)), COGMAP, 2)
-        label = f"P{place.get('id')}"
+        label = place_label(place.get("id"))
         if place.get("room"):
             label += f" {place['room']}"
         _text(img, label, (p[0] + 6, p[1] + 12), 0.8 * scale / 100.0, COGMAP)
+
+
+def place_label(place_id) -> str:
+    """'P3' for a numeric id, the id itself when it is already a name ('p3', 'kitchen-1')."""
+    text = str(place_id)
+    return text if text[:1].isalpha() else f"P{text}"
 
 
 def _legend(width: int, fs: float, cogmap: bool) -> np.ndarray:
