@@ -75,3 +75,14 @@ def test_embedded_model_takes_a_step(env, tmp_path):
     stats = agent.episode_stats()
     assert stats["llm_calls"] == 2 and stats["prompt_tokens"] > 50  # split + plan
     assert "llm" in agent.episode_trace()["steps"][0]["scores"]
+
+
+def test_embedded_shared_prefix_scores_match_the_plain_batch():
+    from agents.cog_ga.llm.embedded import make_embedded
+
+    llm = make_embedded()
+    options = ["STOP, I have arrived", "Go to waypoint 1: In Left, See: fridge, stove, Is: kitchen",
+               "Go to waypoint 2: In Right, See: bed, Is: bedroom"]
+    plain, n1 = llm.option_logprobs("Walk into the kitchen.", options)
+    shared, n2 = llm.option_logprobs_shared_prefix("Walk into the kitchen.", options)
+    assert n1 == n2 and shared == pytest.approx(plain, abs=2e-3)

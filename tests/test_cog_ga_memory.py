@@ -68,9 +68,11 @@ def test_read_only_and_save_load(tmp_path):
 
 def test_optimal_distance_is_zero_on_the_reference_and_grows_off_it():
     ref = np.stack([np.linspace(0, 5, 21), np.zeros(21)], axis=1)
-    assert optimal_distance(ref[:9], ref) == pytest.approx(0.0)
-    off = ref[:9] + [0.0, 1.0]
+    assert optimal_distance(ref[[0, 8]], ref) == pytest.approx(0.0)  # a 2 m step along it
+    off = ref[[4, 12]] + [0.0, 1.0]  # the same step 1 m to the side
     assert optimal_distance(off, ref) == pytest.approx(1.0, abs=0.05)
+    back = ref[[12, 4]]  # walking it backwards is still far from the reference order
+    assert optimal_distance(back, ref) > 0.5
 
 
 def test_minilm_embeddings_are_real_and_offline():

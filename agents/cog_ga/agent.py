@@ -59,7 +59,7 @@ class CogGAAgent(AgentBase):
                  memory_out: str | None = None, rationalization: bool = True, cognitive_map: bool = True,
                  fusion: str = "auto", rationalize_with_llm: str | bool = "auto", cache: str | None = "default",
                  embedder: str = "minilm", weights: dict | None = None, stop_distance: float = 1.8,
-                 max_steps: int = 15, trace: bool = True, llm_options: dict | None = None, seed: int = 0) -> None:
+                 max_steps: int = 15, trace: bool = True, llm_prompt: str = "short", llm_options: dict | None = None, seed: int = 0) -> None:
         """Build the agent; every option is a plain JSON value so ``--agent-kwargs`` can set it."""
         if reflection not in REFLECTION_MODES:
             raise ValueError(f"reflection must be one of {REFLECTION_MODES}, got {reflection!r}.")
@@ -74,7 +74,8 @@ class CogGAAgent(AgentBase):
         unknown = set(weights or {}) - set(PlannerWeights.__dataclass_fields__)
         if unknown:
             raise ValueError(f"unknown planner weight(s) {sorted(unknown)}; valid: {sorted(PlannerWeights.__dataclass_fields__)}")
-        self.planner = Planner(self.llm, self.embedder, self.fusion, PlannerWeights(**(weights or {})), stop_distance)
+        self.planner = Planner(self.llm, self.embedder, self.fusion, PlannerWeights(**(weights or {})),
+                               stop_distance, llm_prompt)
         self.reflection, self.rationalization, self.use_map = reflection, rationalization, cognitive_map
         self.privileged = reflection == "online"  # online reflection reads the reference path
         self.max_steps, self.trace_on = max_steps, trace
@@ -194,7 +195,7 @@ class CogGAAgent(AgentBase):
             return
         sub, chosen, j_before = self._pending_reflection
         path = np.asarray(self._positions)
-        d_m = optimal_distance(path, self._reference)
+        d_m = optimal_distance(path[-2:], self._reference)
         progressed = self._ref_index(path[-1]) > j_before
         self._write(sub, chosen, 1.0 if (d_m < self.memory.delta and progressed) else -1.0, d_m)
         self._pending_reflection = None

@@ -80,7 +80,7 @@ class CognitiveMap:
         yaw = self.pose[2] + heading
         return self.pose[:2] + distance * np.array([np.cos(yaw), np.sin(yaw)])
 
-    def visit_proximity(self, heading: float, distance: float, radius: float = 1.0) -> float:
+    def visit_proximity(self, heading: float, distance: float, radius: float = 2.0) -> float:
         """1 when a candidate leads back onto an earlier place, fading to 0 at ``radius`` metres."""
         past = [p["xy"] for p in self.places()[:-1]]
         if not past:

@@ -3,8 +3,8 @@
 After each step the agent compares its path y with the reference y* (privileged: only while
 learning, on the train split) and writes an experience. Each memory m keeps
 
-* ``d_m`` the optimal distance: DTW between the agent's path so far and the matching prefix of
-  the reference path, per point, in metres;
+* ``d_m`` the optimal distance: DTW between the step's stretch of the agent's path and the
+  matching stretch of the reference path, per point, in metres;
 * ``t_m`` its proximity: the global time step it was last written or confirmed;
 * ``r_m`` its repeatability: how often the same experience was met.
 
@@ -38,11 +38,23 @@ class Memory:
     r_m: int = 1
 
 
-def optimal_distance(path: np.ndarray, reference: np.ndarray) -> float:
-    """DTW per point between the agent's path and the reference prefix up to its nearest point."""
+def optimal_distance(path: np.ndarray, reference: np.ndarray, spacing: float = 0.25) -> float:
+    """DTW per point between a stretch of the agent's path and the matching stretch of the reference.
+
+    The path (its step positions) is resampled every ``spacing`` metres; the reference stretch
+    runs from the reference point nearest the path's start to the one nearest its end, so a step
+    is judged on its own, not on the mistakes before it.
+    """
     path, reference = np.asarray(path, float)[:, :2], np.asarray(reference, float)[:, :2]
-    j = int(np.argmin(np.linalg.norm(reference - path[-1], axis=1)))
-    return float(dtw(path, reference[: j + 1]) / len(path))
+    dense = [path[0]]
+    for a, b in zip(path[:-1], path[1:]):
+        n = max(1, int(np.ceil(np.linalg.norm(b - a) / spacing)))
+        dense.extend(a + (b - a) * k / n for k in range(1, n + 1))
+    dense = np.asarray(dense)
+    i = int(np.argmin(np.linalg.norm(reference - dense[0], axis=1)))
+    j = int(np.argmin(np.linalg.norm(reference - dense[-1], axis=1)))
+    lo, hi = min(i, j), max(i, j)
+    return float(dtw(dense, reference[lo: hi + 1]) / len(dense))
 
 
 class MemoryStream:

@@ -71,13 +71,16 @@ class Planner:
     """Turns the situation into an action (one LLM call)."""
 
     def __init__(self, llm, embedder, fusion: str = "fused", weights: PlannerWeights | None = None,
-                 stop_distance: float = 1.8) -> None:
-        """``fusion``: 'fused' or 'llm' (see the module docstring)."""
+                 stop_distance: float = 1.8, llm_prompt: str = "short") -> None:
+        """``fusion``: 'fused' or 'llm'; ``llm_prompt``: 'short' or 'full' for the fused LLM score."""
         if fusion not in ("fused", "llm"):
             raise ValueError(f"fusion must be 'fused' or 'llm', got {fusion!r}.")
         self.llm, self.embedder, self.fusion = llm, embedder, fusion
         self.w = weights or PlannerWeights()
         self.stop_distance = stop_distance
+        if llm_prompt not in ("short", "full"):
+            raise ValueError(f"llm_prompt must be 'short' or 'full', got {llm_prompt!r}.")
+        self.llm_prompt = llm_prompt
         self.fallbacks = 0
 
     def build_prompt(self, instruction: str, sub: SubInstruction, history: str, observations: str,
@@ -87,6 +90,11 @@ class Planner:
             instruction=instruction, sub_instruction=sub.current, guidance=sub.guidance(),
             history=history, observations=observations, memories="\n".join(memories) or "(none)",
             candidates="\n".join(f"{d.index + 1}: {d.text()}" for d in descriptions))
+
+    @staticmethod
+    def short_prompt(sub: SubInstruction) -> str:
+        """The short planner prompt: the rationalized step and its guidance lines."""
+        return prompts.PLAN_SHORT.format(sub_instruction=sub.current, guidance=sub.guidance())
 
     def stop_evidence(self, sub: SubInstruction, here_room: str, object_depth: dict) -> tuple[float, str]:
         """(0-1, why) that the agent has arrived: last step, its object close, or its room reached."""
@@ -113,7 +121,10 @@ class Planner:
                                  for d in descriptions]
         if force_stop or not descriptions:
             return Decision(0, "step budget reached" if force_stop else "no candidate", prompt, options)
-        choice = self.llm.choose(prompt, options) if self.llm is not None else None
+        # the embedded 135M model scores options against the short form (step + guidance): the
+        # long prompt costs ~6x the time and a model that small does not use the extra context
+        llm_prompt = prompt if self.fusion == "llm" or self.llm_prompt == "full" else self.short_prompt(sub)
+        choice = self.llm.choose(llm_prompt, options) if self.llm is not None else None
         if self.fusion == "llm" and choice is not None and choice.index >= 0:
             k = choice.index
             return Decision(0 if k == 0 else descriptions[k - 1].index + 1, "llm", prompt, options,

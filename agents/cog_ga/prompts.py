@@ -33,6 +33,10 @@ Waypoints you can go to now:
 {candidates}
 Which waypoint do you go to next (or STOP if you have arrived)?"""
 
+PLAN_SHORT = """Current step: {sub_instruction}
+{guidance}
+Which waypoint do you go to next?"""
+
 STOP_OPTION = "STOP, I have arrived {stop_hint}"
 
 CANDIDATE_OPTION = "Go to waypoint {index}: {description}"

@@ -9,6 +9,7 @@ index was at chance.
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -102,8 +103,47 @@ class HFBackend(LLMBackend):
             scores.append(float(lp.mean()))
         return scores, len(p_ids)
 
+    def option_logprobs_shared_prefix(self, prompt: str, options: list[str]) -> tuple[list[float], int]:
+        """Same scores as :meth:`option_logprobs`, running the prompt once and reusing its KV cache.
+
+        The prompt is encoded once (batch 1), its cache repeated for the options, and only the
+        option tokens are run as a batch: ~3x fewer tokens for a 60-token prompt and 6 options.
+        """
+        import torch
+
+        tok = self.tokenizer
+        prefix = self._chat([{"role": "user", "content": prompt}])
+        p_ids = torch.tensor([tok(prefix, add_special_tokens=False)["input_ids"]])
+        opts = [tok(" " + o.strip(), add_special_tokens=False)["input_ids"] or [tok.eos_token_id] for o in options]
+        width = max(len(o) for o in opts)
+        ids = torch.full((len(opts), width), tok.pad_token_id, dtype=torch.long)
+        mask = torch.zeros((len(opts), p_ids.shape[1] + width), dtype=torch.long)
+        mask[:, :p_ids.shape[1]] = 1
+        for i, o in enumerate(opts):
+            ids[i, :len(o)] = torch.tensor(o)
+            mask[i, p_ids.shape[1]:p_ids.shape[1] + len(o)] = 1
+        with torch.inference_mode(), warnings.catch_warnings():
+            warnings.simplefilter("ignore", FutureWarning)  # 'past_key_values' renamed in newer releases
+            first = self.model(input_ids=p_ids, use_cache=True)
+            cache = first.past_key_values
+            cache.batch_repeat_interleave(len(opts))
+            out = self.model(input_ids=ids, attention_mask=mask, past_key_values=cache, use_cache=False)
+        head = torch.log_softmax(first.logits[0, -1].float(), dim=-1)  # predicts each option's 1st token
+        rest = torch.log_softmax(out.logits[:, :-1].float(), dim=-1)
+        scores = []
+        for i, o in enumerate(opts):
+            lp = [float(head[o[0]])]
+            if len(o) > 1:
+                target = ids[i, 1:len(o)]
+                lp += rest[i, :len(o) - 1].gather(1, target[:, None]).squeeze(1).tolist()
+            scores.append(sum(lp) / len(lp))
+        return scores, int(p_ids.shape[1])
+
     def _choose(self, prompt: str, options: list[str]) -> Choice:
         t0 = time.perf_counter()
-        scores, n_prompt = self.option_logprobs(prompt, options)
+        try:
+            scores, n_prompt = self.option_logprobs_shared_prefix(prompt, options)
+        except (AttributeError, TypeError, RuntimeError):  # a model/cache type without KV reuse
+            scores, n_prompt = self.option_logprobs(prompt, options)
         best = max(range(len(options)), key=scores.__getitem__)
         return Choice(best, scores, options[best], n_prompt, 0, time.perf_counter() - t0)

@@ -1,0 +1,74 @@
+"""Reproduce the paper's ablation table on our benchmark: full Cog-GA, -reflection, -rationalization,
+-cognitive map (and the random agent for scale), on the same episodes.
+
+    python -m scripts.cog_ga_ablation --split val_unseen --episodes 50 --out runs/ablation
+
+Each variant's episodes land in OUT/<variant>/ (resumable); the table goes to OUT/ablation.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+VARIANTS: dict[str, dict] = {
+    "Cog-GA (full)": {},
+    "(-) reflection": {"reflection": "off"},
+    "(-) rationalization": {"rationalization": False},
+    "(-) cognitive map": {"cognitive_map": False},
+}
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    """Command-line options."""
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--split", default="val_unseen")
+    p.add_argument("--episodes", type=int, default=50)
+    p.add_argument("--llm", default="embedded")
+    p.add_argument("--resolution", type=int, default=96)
+    p.add_argument("--workers", type=int, default=1)
+    p.add_argument("--out", default="runs/ablation")
+    p.add_argument("--agent-kwargs", default="{}", help="JSON kwargs shared by every variant")
+    p.add_argument("--no-random", action="store_true", help="skip the random-agent row")
+    p.add_argument("--quiet", action="store_true")
+    return p.parse_args(argv)
+
+
+def table(rows: list[tuple[str, dict]]) -> str:
+    """Markdown: SR / OSR / SPL as in the paper, plus NE, TL, steps and LLM calls per step."""
+    lines = ["| method | episodes | SR | OSR | SPL | NE | TL | steps | LLM calls/step |", "|---|" + "---|" * 8]
+    for name, s in rows:
+        calls = s.get("llm_calls_per_step")
+        lines.append(f"| {name} | {s.get('episodes', 0)} | {100 * s.get('sr', 0):.1f} | {100 * s.get('osr', 0):.1f} | "
+                     f"{100 * s.get('spl', 0):.1f} | {s.get('ne', 0):.2f} | {s.get('tl', 0):.2f} | "
+                     f"{s.get('steps', 0):.2f} | {'-' if calls is None else f'{calls:.2f}'} |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run every variant and print the table."""
+    from agents.runner import evaluate
+
+    args = parse_args(argv)
+    shared = dict(json.loads(args.agent_kwargs), llm=args.llm)
+    env = {"sensor": {"width": args.resolution, "height": args.resolution}}
+    out = Path(args.out)
+    rows = []
+    for name, kw in VARIANTS.items():
+        folder = out / name.strip("()- ").replace(" ", "_").replace("(", "").replace(")", "")
+        rows.append((name, evaluate("cog-ga", folder, args.split, args.episodes, args.workers, env,
+                                    dict(shared, **kw), progress=not args.quiet)))
+    if not args.no_random:
+        rows.append(("random", evaluate("random", out / "random", args.split, args.episodes, args.workers, env,
+                                        {}, progress=not args.quiet)))
+    text = table(rows)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "ablation.md").write_text(text + "\n")
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
