@@ -27,7 +27,7 @@ def test_episode_trace_stats_and_map(env):
     agent = make_agent("cog-ga", FAST)
     rec = run_episode(env, agent, 0)
     trace = rec.pop("_trace")
-    assert rec["llm_calls"] >= rec["steps"]  # one split call + one planning call per step
+    assert rec["llm_calls"] >= rec["steps"] - 1  # one planning call per step (none for the forced STOP)
     assert rec["llm_calls"] <= 2 * rec["steps"] + 1
     assert len(trace["steps"]) == rec["steps"]
     first = trace["steps"][0]
@@ -73,7 +73,7 @@ def test_embedded_model_takes_a_step(env, tmp_path):
     a = agent.act(obs)
     assert 0 <= a <= 5 and obs["action_mask"][a] == 1
     stats = agent.episode_stats()
-    assert stats["llm_calls"] == 2 and stats["prompt_tokens"] > 50  # split + plan
+    assert stats["llm_calls"] == 1 and stats["prompt_tokens"] > 20  # the plan (the split is by rules)
     assert "llm" in agent.episode_trace()["steps"][0]["scores"]
 
 

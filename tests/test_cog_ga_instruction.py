@@ -26,15 +26,23 @@ def test_targets():
 
 
 def test_llm_split_used_when_grounded_else_rules():
-    good = make_llm("scripted", responses=["1. Exit the living room\n2. Turn right into the kitchen\n3. Stop next to the bed"])
+    good = make_llm("scripted", responses=["1. Exit the living room\n2. Turn right into the kitchen\n"
+                                           "3. Walk past the red sofa\n4. Go left into the bedroom with the blue floor\n"
+                                           "5. Stop next to the bed"])
     p = InstructionProcessor(good)
     subs = p.split(INS)
     assert [s.text for s in subs][1] == "Turn right into the kitchen" and p.split_fallbacks == 0
     assert subs[0].where == "kitchen"  # 'exit X' aims at the next room
     assert subs[-1].is_last and subs[-1].what == "bed"
-    made_up = make_llm("scripted", responses=["1. Fly to the moon\n2. Dance"])
-    p = InstructionProcessor(made_up)
-    assert len(p.split(INS)) == 5 and p.split_fallbacks == 1
+    for bad in ["1. Fly to the moon\n2. Dance",  # invented
+                "1. Exit the living room\n2. Stop next to the bed",  # dropped steps
+                "1. Exit the living room\n2. Turn right into the kitchen\n3. Turn right into the kitchen\n"
+                "4. Walk past the red sofa\n5. Go left into the bedroom with the blue floor\n6. Stop next to the bed"]:
+        p = InstructionProcessor(make_llm("scripted", responses=[bad]))
+        assert len(p.split(INS)) == 5 and p.split_fallbacks == 1, bad
+    rules = InstructionProcessor(make_llm("scripted", responses=["1. Fly"]), split_with_llm=False)
+    rules.split(INS)
+    assert rules.llm.stats.llm_calls == 0 and rules.split_fallbacks == 0
 
 
 def _d(room, cats, direction="Left"):

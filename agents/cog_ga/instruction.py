@@ -1,8 +1,11 @@
 """Instruction processor: sub-instructions, their 'where'/'what' targets, rationalization, completion.
 
 1. :meth:`InstructionProcessor.split` asks the LLM to break the instruction into ordered steps,
-   keeps the answer only if every step is made of the instruction's own words (a small model can
-   invent things), and otherwise splits on clause boundaries (counted as ``split_fallbacks``).
+   keeps the answer only if it is faithful (the instruction's own words, every room and object
+   named once, in order: a small model drops, repeats and invents steps) and otherwise splits on
+   clause boundaries (counted as ``split_fallbacks``). With the embedded 135M model the split is
+   done by the clause rules alone (``split_with_llm=False``): measured on 4 instructions, all 4 of
+   its splits were unfaithful and each took 2-6 minutes of generation on the loaded 2-core CPU.
 2. Each step gets a 'where' target (a room to reach), a 'what' target (an object to find) and,
    for "exit/leave X", the room to leave — read by matching the known room and object words.
 3. :meth:`rationalize` rewrites the current step every step from the scene descriptions and the
@@ -99,12 +102,31 @@ def _grounded(step: str, instruction: str, min_share: float = 0.8) -> bool:
     return bool(words) and sum(w in vocab for w in words) / len(words) >= min_share
 
 
+def _mentions(text: str) -> list[str]:
+    """The rooms and objects a text names, in order."""
+    found = [(m.start(), m.group(0).lower()) for m in _ROOM.finditer(text)]
+    found += [(m.start(), m.group(2).lower()) for m in _OBJ.finditer(text)]
+    return [name for _, name in sorted(found)]
+
+
+def faithful_split(steps: list[str], instruction: str) -> bool:
+    """Steps made of the instruction's words that name its rooms and objects once each, in order.
+
+    A small model's split often drops, repeats or invents steps; such an answer is refused.
+    """
+    if not steps or not all(_grounded(s, instruction) for s in steps):
+        return False
+    return [m for s in steps for m in _mentions(s)] == _mentions(instruction)
+
+
 class InstructionProcessor:
     """Holds the sub-instructions of one episode and the index of the current one."""
 
-    def __init__(self, llm=None, rationalize_with_llm: bool = False, max_steps_per_sub: int = 5) -> None:
-        """``llm`` splits (and rewrites, when ``rationalize_with_llm``); None = rules only."""
+    def __init__(self, llm=None, rationalize_with_llm: bool = False, max_steps_per_sub: int = 5,
+                 split_with_llm: bool = True) -> None:
+        """``llm`` splits (when ``split_with_llm``) and rewrites (when ``rationalize_with_llm``)."""
         self.llm = llm
+        self.split_with_llm = split_with_llm
         self.rationalize_with_llm = rationalize_with_llm
         self.max_steps_per_sub = max_steps_per_sub
         self.subs: list[SubInstruction] = []
@@ -117,15 +139,15 @@ class InstructionProcessor:
         """Sub-instructions for a new episode (LLM first, grounded-check, clause rules as fallback)."""
         self.instruction, self.i = instruction.strip(), 0
         steps: list[str] = []
-        if self.llm is not None:
+        if self.llm is not None and self.split_with_llm:
             answer = self.llm.complete([{"role": "user", "content": prompts.SPLIT.format(instruction=instruction)}],
                                        max_tokens=96).text
             steps = [re.sub(r"^\s*(\d+[.)]|[-*])\s*", "", line).strip(" .")
                      for line in answer.splitlines() if re.match(r"^\s*(\d+[.)]|[-*])\s*\S", line)]
-            if not steps or not all(_grounded(s, instruction) for s in steps):
+            if not faithful_split(steps, instruction):
                 steps = []
         if not steps:
-            self.split_fallbacks += 1
+            self.split_fallbacks += int(self.llm is not None and self.split_with_llm)
             steps = rule_split(instruction)
         self.subs = _merge_bare_turns([parse_targets(s) for s in steps])
         # an 'exit X' step aims at the next step's room; 'pass the sofa' stays in the current one
