@@ -33,7 +33,7 @@ def env():
 def samples(env):
     """Teacher-labelled real policy observations from a few train episodes."""
     buf = Buffer()
-    rollout(env, build_policy(RES, **TINY), [0, 61, 2], 1.0, RES, np.random.default_rng(0), buf,
+    rollout(env, build_policy(RES, **TINY), [0, 60, 120], 1.0, RES, np.random.default_rng(0), buf,
             progress=False)
     return buf.arrays()
 
@@ -78,9 +78,11 @@ def test_masking_never_selects_an_invalid_action():
 
 def test_a_few_hundred_bc_steps_lower_the_loss(samples):
     torch.manual_seed(2)
-    policy = build_policy(RES, **TINY)
-    opt = torch.optim.Adam(policy.parameters(), lr=2e-3)
+    policy = build_policy(RES // 2, hidden=16, embed=8, view_dim=16)  # half-size views: fast steps
+    opt = torch.optim.Adam(policy.parameters(), lr=3e-3)
     data = {k: v[:16] for k, v in samples.items()}
+    data["rgb"], data["depth"] = data["rgb"][..., ::2, ::2], data["depth"][..., ::2, ::2]
+    data["instruction"] = data["instruction"][:, :24]  # the GRU takes any length; shorter is faster
     assert len(data["label"]) == 16
     fit = train_epochs(policy, data, opt, 100, 8, np.random.default_rng(0), progress=False)  # 200 steps
     assert fit["first_loss"] > 1.0
@@ -120,7 +122,7 @@ def test_saved_checkpoint_reloads_to_identical_actions(tmp_path, env):
     loaded, meta = load_policy(path)
     assert meta == {"note": "test"}
     agent = CMAAgent(checkpoint=str(path))
-    obs, info = env.reset(options={"episode_index": 3})
+    obs, info = env.reset(options={"episode_index": 180})
     agent.reset(obs, info)
     history = History()
     for _ in range(4):
@@ -140,7 +142,7 @@ def test_saved_checkpoint_reloads_to_identical_actions(tmp_path, env):
 
 
 def test_agent_takes_raw_observations_at_any_resolution(env):
-    obs, info = env.reset(options={"episode_index": 5})
+    obs, info = env.reset(options={"episode_index": 240})
     agent = CMAAgent()  # the shipped checkpoint
     assert DEFAULT_CHECKPOINT.is_file() and DEFAULT_CHECKPOINT.stat().st_size < 5e6
     for scale in (1, 3):  # 16 px and 48 px views of the same panorama
