@@ -119,20 +119,25 @@ def test_killed_run_resumes_without_loss_or_duplicates(tmp_path) -> None:
         assert after[i]["seconds"] == r["seconds"]
 
 
-def test_ray_backend_matches_serial(tmp_path) -> None:
-    """Ray actors on a local instance started here give the serial run's records, in order."""
+def test_ray_backend_matches_serial_and_survives_a_dead_actor(tmp_path) -> None:
+    """Ray actors on a local instance started here: serial's records, in order; a dead actor's
+    episode is retried once on a new actor, then recorded as failed, and nothing else is lost."""
     os.environ["RAY_AUTH_MODE"] = "disabled"  # read when ray is imported
     import ray  # the ray extra, installed by scripts/setup.sh
 
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    here = str(Path(__file__).parent)  # so the actors can import test_runner:CrashAgent
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
+             runtime_env={"env_vars": {"PYTHONPATH": os.pathsep.join([here, str(ROOT)])}})
+    kw = {"crash_on": [1]}
     try:
-        s = evaluate("oracle", tmp_path / "ray", episodes=3, workers=2, env_kwargs=FAST,
-                     progress=False, ray=True)
+        s = evaluate("test_runner:CrashAgent", tmp_path / "ray", episodes=3, workers=2, env_kwargs=FAST,
+                     agent_kwargs=kw, progress=False, ray=True)
     finally:
         ray.shutdown()
-    serial = evaluate("oracle", tmp_path / "serial", episodes=3, env_kwargs=FAST, progress=False)
-    assert s["backend"] == "ray" and s["episodes"] == 3 and s["failed"] == 0
+    serial = evaluate("test_runner:CrashAgent", tmp_path / "serial", episodes=3, env_kwargs=FAST,
+                      agent_kwargs={"crash_on": []}, progress=False)
+    assert s["backend"] == "ray" and s["episodes"] == 2 and s["failed"] == 1
     a = load_records(tmp_path / "ray" / "episodes.jsonl")
     b = load_records(tmp_path / "serial" / "episodes.jsonl")
-    assert list(a) == [0, 1, 2] and all(a[i]["poses"] == b[i]["poses"] for i in a)
-    assert s["sr"] == serial["sr"]
+    assert list(a) == [0, 1, 2] and a[1]["attempts"] == 2 and "worker crashed" in a[1]["error"]
+    assert all(a[i]["poses"] == b[i]["poses"] for i in (0, 2)) and serial["failed"] == 0
