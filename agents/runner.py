@@ -10,7 +10,8 @@ Ray actors (``ray=True`` / an address). A worker's exception or crash retries th
 then records it as failed with its error. Each record keeps the per-step story for pictures:
 ``poses`` (x, y, yaw after each step, index 0 = start), ``offered`` (the candidates offered at
 each step in world coordinates, None where invalid), ``actions`` and ``timing`` (seconds spent
-rendering, predicting candidates, deciding, and in the rest of the env).
+rendering, predicting candidates, deciding (the agent's reset and act calls), and in the rest of
+the env).
 """
 
 from __future__ import annotations
@@ -94,9 +95,10 @@ def run_episode(env: gym.Env, agent, episode_index: int) -> dict:
     c0 = dict(clock)
     t0 = time.perf_counter()
     obs, info = env.reset(options={"episode_index": episode_index})
-    agent.reset(obs, info)
+    t = time.perf_counter()
+    agent.reset(obs, info)  # counted as decision time (an LLM agent may plan here)
+    decide = time.perf_counter() - t
     privileged = bool(getattr(agent, "privileged", False))
-    decide = 0.0
     poses = [[round(float(v), 4) for v in info["agent_pose"]]]
     offered, actions = [], []
     while True:
