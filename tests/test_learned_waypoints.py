@@ -194,3 +194,21 @@ def test_depth_points_of_a_round_room() -> None:
     assert r.max() <= 1.5 * np.sqrt(2) + 1e-6
     runs = depth_free_runs(pts, 0.18)
     assert np.all((runs > 1.2) & (runs < 2.0))
+
+
+def test_bump_memory_masks_a_failed_heading_until_the_agent_moves(monkeypatch) -> None:
+    """A second query at the same position masks the current yaw; moving clears the memory."""
+    pred = LearnedWaypointPredictor()
+    heat = np.zeros((NUM_HEADINGS, 12))
+    bump(heat, 0, 7, 0.9)    # straight ahead (the yaw the agent turned to)
+    bump(heat, 40, 7, 0.5)   # +120 deg
+    monkeypatch.setattr(pred, "heatmap", lambda q: heat)
+
+    class Q:
+        def __init__(self, pose):
+            self.pose = np.asarray(pose, dtype=np.float64)
+
+    assert pred.predict(Q([1.0, 1.0, 0.3]), 3)[0, 0] == pytest.approx(0.0)  # first query: ahead offered
+    c = pred.predict(Q([1.0, 1.0, 0.3]), 3)  # did not move: ahead was blocked
+    assert c[0, 0] == pytest.approx(heading_of_bin(40)) and c[1, 2] == 0
+    assert pred.predict(Q([1.5, 1.0, 0.3]), 3)[0, 0] == pytest.approx(0.0)  # moved: memory cleared

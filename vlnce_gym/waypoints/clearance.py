@@ -53,15 +53,16 @@ def depth_free_runs(points: np.ndarray, clearance: float = 0.18, max_dist: float
     """(120,) metres a disc of radius ``clearance`` can travel along each heading bin before a point."""
     a = heading_of_bin(np.arange(NUM_HEADINGS))
     u = np.stack([np.cos(a), np.sin(a)], axis=1)  # (120, 2)
-    # Points already inside the disc at the start (the grid's 5 cm cells let the agent stand a
-    # little closer than ``clearance``) would block every heading: only farther ones count.
     points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-    points = points[np.linalg.norm(points, axis=1) >= clearance]
     if len(points) == 0:
         return np.full(NUM_HEADINGS, max_dist)
     along = u @ points.T  # (120, N)
     perp = np.abs(u[:, 0:1] * points[None, :, 1] - u[:, 1:2] * points[None, :, 0])
-    hit = (perp < clearance) & (along > 0)  # farther than the disc and ahead: touched when it moves
+    # A point ahead (along > 0) within ``clearance`` of the line is touched when the disc has gone
+    # ``stop``; one already inside the disc at the start (the grid's 5 cm cells let the agent
+    # stand a little closer than ``clearance``) blocks every heading toward it (stop < 0 -> 0),
+    # while moving away from it stays free. Points behind never block.
+    hit = (perp < clearance) & (along > 0)
     stop = along - np.sqrt(np.maximum(clearance ** 2 - perp ** 2, 0.0))
     run = np.where(hit, stop, np.inf).min(axis=1)
     return np.clip(run, 0.0, max_dist)

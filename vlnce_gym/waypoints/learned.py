@@ -6,6 +6,14 @@ It reads only ``query.depth`` (never the grid or the layout), so it needs the en
 With ``depth_check`` (the default) the heatmap is also zeroed beyond the free run that the
 depth panorama shows along each heading (:mod:`vlnce_gym.waypoints.clearance`), the same
 obstacle mask the training targets carry, computed from depth instead of the map.
+
+With ``remember_bumps`` (the default) the predictor also remembers failed moves: the env asks
+for candidates only at the start of an episode and after a move, and the actuator turns toward
+the chosen candidate before walking, so a query at the same position as the previous one means
+the walk along the current yaw was blocked at once (furniture lower than the views' lower edge,
+within about a metre, is invisible in the panorama). Headings within ``bump_width`` bins of each
+such yaw are masked until the agent moves; without this an agent that keeps choosing the blocked
+candidate stays in place for the rest of the episode. It reads only the query's pose (odometry).
 """
 
 from __future__ import annotations
@@ -15,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from vlnce_gym.waypoints.base import WaypointQuery, pack_candidates, register_predictor
-from vlnce_gym.waypoints.nms import DISTANCES, heading_of_bin, nms
+from vlnce_gym.waypoints.nms import DISTANCES, NUM_HEADINGS, heading_of_bin, nms
 
 DEFAULT_CHECKPOINT = Path(__file__).resolve().parent / "checkpoints" / "learned.pt"
 
@@ -26,9 +34,10 @@ class LearnedWaypointPredictor:
 
     def __init__(self, checkpoint: str | Path | None = None, window: tuple[int, int] = (9, 12),
                  threshold: float = 0.02, min_distance: float = 0.5, depth_check: bool = True,
-                 clearance: float = 0.18) -> None:
+                 clearance: float = 0.18, remember_bumps: bool = True, bump_width: int = 6) -> None:
         """Checkpoint (the shipped one when None), NMS window and threshold, shortest candidate,
-        whether to mask the heatmap by depth free runs and the disc radius used for them."""
+        whether to mask the heatmap by depth free runs and the disc radius used for them, and
+        whether to mask headings of failed moves (+- ``bump_width`` heading bins)."""
         self.checkpoint = Path(checkpoint) if checkpoint else DEFAULT_CHECKPOINT
         if not self.checkpoint.is_file():
             raise FileNotFoundError(
@@ -39,6 +48,10 @@ class LearnedWaypointPredictor:
         self.min_distance = min_distance
         self.depth_check = depth_check
         self.clearance = clearance
+        self.remember_bumps = remember_bumps
+        self.bump_width = bump_width
+        self._last_xy: np.ndarray | None = None
+        self._bumped: list[float] = []  # world yaws blocked at _last_xy
         self._model = None
         self.meta: dict = {}
 
@@ -79,6 +92,28 @@ class LearnedWaypointPredictor:
         peaks = nms(heat, k, self.window, self.threshold)
         return pack_candidates([(float(heading_of_bin(i)), float(DISTANCES[j])) for i, j, _ in peaks], k)
 
+    def _mask_bumps(self, heat: np.ndarray, pose: np.ndarray) -> np.ndarray:
+        """Record a failed move (same position as the last query) and mask the bumped headings."""
+        xy, yaw = np.asarray(pose[:2], dtype=np.float64), float(pose[2])
+        if self._last_xy is not None and np.linalg.norm(xy - self._last_xy) < 1e-3:
+            self._bumped.append(yaw)
+        else:
+            self._bumped = []
+        self._last_xy = xy
+        if not self._bumped:
+            return heat
+        heat = heat.copy()
+        step = 2 * np.pi / NUM_HEADINGS
+        bins = np.arange(NUM_HEADINGS)
+        for b in self._bumped:
+            centre = int(round(((b - yaw) % (2 * np.pi)) / step)) % NUM_HEADINGS
+            off = np.abs((bins - centre + NUM_HEADINGS // 2) % NUM_HEADINGS - NUM_HEADINGS // 2)
+            heat[off <= self.bump_width] = 0.0
+        return heat
+
     def predict(self, query: WaypointQuery, k: int) -> np.ndarray:
         """Up to k candidates, strongest first."""
-        return self.candidates_from_heatmap(self.heatmap(query), k)
+        heat = self.heatmap(query)
+        if self.remember_bumps:
+            heat = self._mask_bumps(heat, np.asarray(query.pose))
+        return self.candidates_from_heatmap(heat, k)
