@@ -153,7 +153,7 @@ def main(argv: list[str] | None = None) -> int:
         roll = rollout(env, policy, idx, betas[r], args.resolution, rng, shard, not args.quiet,
                        desc=f"round {r} rollouts (beta {betas[r]})")
         env_steps += roll["env_steps"]
-        np.savez(out / "data" / f"round_{r}.npz", **shard.arrays())
+        np.savez(out / "data" / f"round_{r}.npz", episode_indices=np.array(idx), **shard.arrays())
         buffer.extend(shard.arrays())
         fit = train_epochs(policy, buffer.arrays(), optimizer, epochs[r], args.batch_size, rng,
                            not args.quiet)
