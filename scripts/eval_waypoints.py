@@ -24,7 +24,9 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--kwargs", default="{}", help="JSON keyword arguments for the predictor")
     p.add_argument("--split", default="val_unseen")
     p.add_argument("--houses", type=int, default=0, help="first N houses of the split (0 = all)")
-    p.add_argument("--house-seeds", default="", help="comma-separated house seeds instead of the split's")
+    p.add_argument(
+        "--house-seeds", default="", help="comma-separated house seeds instead of the split's"
+    )
     p.add_argument("--poses", type=int, default=30, help="poses per house")
     p.add_argument("--k", type=int, default=5, help="candidates per pose")
     p.add_argument("--resolution", type=int, default=64)
@@ -36,10 +38,24 @@ def main(argv: list[str] | None = None) -> None:
 
     torch.set_num_threads(args.threads)
     predictor = make_predictor(args.predictor, **json.loads(args.kwargs))
-    figures = evaluate_waypoints(predictor, args.split, args.houses, args.poses, args.k, args.resolution,
-                                 seeds=tuple(int(x) for x in args.house_seeds.split(",") if x) or None)
-    figures.update(predictor=args.predictor, kwargs=json.loads(args.kwargs), split=args.split,
-                   house_seeds=args.house_seeds, k=args.k, resolution=args.resolution, threads=args.threads)
+    figures = evaluate_waypoints(
+        predictor,
+        args.split,
+        args.houses,
+        args.poses,
+        args.k,
+        args.resolution,
+        seeds=tuple(int(x) for x in args.house_seeds.split(",") if x) or None,
+    )
+    figures.update(
+        predictor=args.predictor,
+        kwargs=json.loads(args.kwargs),
+        split=args.split,
+        house_seeds=args.house_seeds,
+        k=args.k,
+        resolution=args.resolution,
+        threads=args.threads,
+    )
     text = json.dumps(figures, indent=1)
     print(text)
     if args.out:

@@ -42,7 +42,9 @@ def make_shard(seed: int, n: int, render_px: int, size: int, salt: int) -> dict[
     rng = np.random.default_rng([seed, salt])
     poses = sample_poses(house, n, rng)
     built = build_scene(house, "raster")
-    rig = PanoramaRig(built, render_px, render_px, 12, 90.0, 1.25, depth=True, semantic=False, shader="raster")
+    rig = PanoramaRig(
+        built, render_px, render_px, 12, 90.0, 1.25, depth=True, semantic=False, shader="raster"
+    )
     _ALIVE[:] = [(built, rig)]
     grid, oracle = house.grid(0.18), OracleWaypointPredictor()
     depth = np.zeros((n, 12, size, size), dtype=np.float16)
@@ -54,14 +56,21 @@ def make_shard(seed: int, n: int, render_px: int, size: int, salt: int) -> dict[
         q = WaypointQuery(pose, grid, house.layout, d)
         runs[k] = free_runs(q)
         peaks[k] = ground_truth_peaks(q, MAX_PEAKS, oracle)
-    return {"depth": depth, "runs": runs, "peaks": peaks, "poses": poses.astype(np.float32),
-            "seed": np.array(seed)}
+    return {
+        "depth": depth,
+        "runs": runs,
+        "peaks": peaks,
+        "poses": poses.astype(np.float32),
+        "seed": np.array(seed),
+    }
 
 
 def main(argv: list[str] | None = None) -> None:
     """CLI entry point."""
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--split", default="train", help="split whose houses to use (train, val_unseen, ...)")
+    p.add_argument(
+        "--split", default="train", help="split whose houses to use (train, val_unseen, ...)"
+    )
     p.add_argument("--houses", type=int, default=0, help="use only the first N houses (0 = all)")
     p.add_argument("--poses", type=int, default=80, help="poses per house")
     p.add_argument("--render", type=int, default=64, help="render resolution (px per view)")

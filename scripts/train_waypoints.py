@@ -33,11 +33,16 @@ def load_shards(folder: Path) -> dict[str, np.ndarray]:
     paths = sorted(folder.glob("house_*.npz"))
     paths = [p for p in paths if not p.name.endswith(".tmp.npz")]
     if not paths:
-        raise SystemExit(f"no shards in {folder}; run `python -m scripts.make_waypoint_data --out {folder}` first.")
+        raise SystemExit(
+            f"no shards in {folder}; run "
+            f"`python -m scripts.make_waypoint_data --out {folder}` first."
+        )
     parts = [dict(np.load(p)) for p in paths]
     out = {k: np.concatenate([p[k] for p in parts]) for k in ("depth", "runs", "peaks", "poses")}
     out["house"] = np.concatenate([np.full(len(p["runs"]), int(p["seed"])) for p in parts])
-    out["targets"] = np.stack([target_heatmap(pk, r) for pk, r in zip(out["peaks"], out["runs"])])
+    out["targets"] = np.stack(
+        [target_heatmap(pk, r) for pk, r in zip(out["peaks"], out["runs"], strict=True)]
+    )
     return out
 
 
@@ -46,13 +51,17 @@ def weighted_mse(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
     return ((pred - target) ** 2 * (1.0 + POSITIVE_WEIGHT * target)).mean()
 
 
-def evaluate_loss(model: WaypointNet, depth: torch.Tensor, target: torch.Tensor, batch: int = 256) -> float:
+def evaluate_loss(
+    model: WaypointNet, depth: torch.Tensor, target: torch.Tensor, batch: int = 256
+) -> float:
     """Mean held-out loss."""
     model.eval()
     total = 0.0
     with torch.no_grad():
         for i in range(0, len(depth), batch):
-            total += float(weighted_mse(model(depth[i:i + batch]), target[i:i + batch])) * len(depth[i:i + batch])
+            total += float(weighted_mse(model(depth[i : i + batch]), target[i : i + batch])) * len(
+                depth[i : i + batch]
+            )
     return total / max(len(depth), 1)
 
 
@@ -78,7 +87,11 @@ def main(argv: list[str] | None = None) -> None:
     work.mkdir(parents=True, exist_ok=True)
     data = load_shards(Path(args.data))
     houses = np.unique(data["house"])
-    held = np.isin(data["house"], houses[-args.holdout_houses:]) if args.holdout_houses else np.zeros(len(houses), bool)
+    held = (
+        np.isin(data["house"], houses[-args.holdout_houses :])
+        if args.holdout_houses
+        else np.zeros(len(houses), bool)
+    )
     depth = torch.from_numpy(data["depth"].astype(np.float32))
     target = torch.from_numpy(data["targets"])
     tr, va = np.flatnonzero(~held), np.flatnonzero(held)
@@ -87,7 +100,9 @@ def main(argv: list[str] | None = None) -> None:
     model = WaypointNet(NetConfig(size=args.size, dim=args.dim, layers=args.layers))
     opt = torch.optim.AdamW(model.parameters(), lr=args.lr, weight_decay=1e-4)
     steps_per_epoch = int(np.ceil(len(tr) / args.batch))
-    sched = torch.optim.lr_scheduler.OneCycleLR(opt, args.lr, total_steps=args.epochs * steps_per_epoch)
+    sched = torch.optim.lr_scheduler.OneCycleLR(
+        opt, args.lr, total_steps=args.epochs * steps_per_epoch
+    )
     start, best, history = 0, float("inf"), []
     last = work / "last.pt"
     if last.exists():
@@ -101,9 +116,11 @@ def main(argv: list[str] | None = None) -> None:
     for epoch in range(start, args.epochs):
         model.train()
         t0, order, run = time.time(), rng.permutation(tr), 0.0
-        bar = tqdm(range(0, len(order), args.batch), desc=f"epoch {epoch + 1}/{args.epochs}", leave=False)
+        bar = tqdm(
+            range(0, len(order), args.batch), desc=f"epoch {epoch + 1}/{args.epochs}", leave=False
+        )
         for i in bar:
-            idx = torch.from_numpy(order[i:i + args.batch])
+            idx = torch.from_numpy(order[i : i + args.batch])
             x, y = depth[idx], target[idx]
             flip = torch.rand(len(idx)) < 0.5
             if flip.any():
@@ -119,14 +136,34 @@ def main(argv: list[str] | None = None) -> None:
             run = 0.95 * run + 0.05 * value if run else value
             bar.set_postfix(loss=f"{run:.4f}")
         val = evaluate_loss(model, depth[va], target[va]) if len(va) else run
-        history.append({"epoch": epoch + 1, "train_loss": run, "val_loss": val, "seconds": time.time() - t0})
+        history.append(
+            {"epoch": epoch + 1, "train_loss": run, "val_loss": val, "seconds": time.time() - t0}
+        )
         print(json.dumps(history[-1]), flush=True)
         if val < best:
             best = val
-            save_checkpoint(args.out, model, {"epoch": epoch + 1, "val_loss": val, "data": args.data,
-                                               "train_panoramas": int(len(tr)), "args": vars(args)})
-        torch.save({"model": model.state_dict(), "opt": opt.state_dict(), "sched": sched.state_dict(),
-                    "epoch": epoch + 1, "best": best, "history": history}, last)
+            save_checkpoint(
+                args.out,
+                model,
+                {
+                    "epoch": epoch + 1,
+                    "val_loss": val,
+                    "data": args.data,
+                    "train_panoramas": int(len(tr)),
+                    "args": vars(args),
+                },
+            )
+        torch.save(
+            {
+                "model": model.state_dict(),
+                "opt": opt.state_dict(),
+                "sched": sched.state_dict(),
+                "epoch": epoch + 1,
+                "best": best,
+                "history": history,
+            },
+            last,
+        )
     (work / "history.json").write_text(json.dumps(history, indent=1))
     print(f"best held-out loss {best:.4f}; network in {args.out}")
 

@@ -1,5 +1,8 @@
-"""The learned waypoint predictor: network shapes, targets, NMS on hand-made heatmaps, metrics,
-the shipped checkpoint in a rendered test house, and the env end to end with it."""
+"""Tests of the learned waypoint predictor (vlnce_gym.waypoints.learned and its modules).
+
+Network shapes, targets, NMS on hand-made heatmaps, metrics, the depth mask, bump memory, the
+shipped checkpoint in a rendered test house, and the env end to end with it.
+"""
 
 from __future__ import annotations
 
@@ -12,7 +15,13 @@ import vlnce_gym  # noqa: F401  (registers the env)
 from vlnce_gym.waypoints import PREDICTORS, make_predictor
 from vlnce_gym.waypoints.evaluation import pose_metrics, set_distances
 from vlnce_gym.waypoints.learned import DEFAULT_CHECKPOINT, LearnedWaypointPredictor
-from vlnce_gym.waypoints.model import NetConfig, WaypointNet, load_checkpoint, mirror, save_checkpoint
+from vlnce_gym.waypoints.model import (
+    NetConfig,
+    WaypointNet,
+    load_checkpoint,
+    mirror,
+    save_checkpoint,
+)
 from vlnce_gym.waypoints.nms import DISTANCES, NUM_HEADINGS, heading_of_bin
 from vlnce_gym.waypoints.targets import candidates_to_points, target_heatmap
 
@@ -83,12 +92,12 @@ def test_target_heatmap_peaks_and_obstacle_mask() -> None:
 
 
 def test_nms_on_hand_made_heatmaps_gives_candidates() -> None:
-    """Separate peaks become candidates strongest first; close ones merge across the wrap; k caps."""
+    """Separate peaks become candidates strongest first; close ones merge across the wrap."""
     pred = LearnedWaypointPredictor(window=(9, 12), threshold=0.1)  # (not the default 0.02)
     heat = np.zeros((NUM_HEADINGS, 12))
-    bump(heat, 30, 7, 0.9)   # +90 deg at 2.0 m
+    bump(heat, 30, 7, 0.9)  # +90 deg at 2.0 m
     bump(heat, 119, 3, 0.5)  # -3 deg at 1.0 m ...
-    bump(heat, 1, 3, 0.4)    # ... and +3 deg (within the window across the wrap: suppressed)
+    bump(heat, 1, 3, 0.4)  # ... and +3 deg (within the window across the wrap: suppressed)
     bump(heat, 80, 11, 0.3)  # -120 deg at 3.0 m
     bump(heat, 50, 5, 0.05)  # below the threshold
     c = pred.candidates_from_heatmap(heat, 5)
@@ -121,8 +130,9 @@ def test_set_distances_and_pose_metrics_by_hand() -> None:
     m = pose_metrics(c_pred, c_gt, pose, Grid)
     assert m["delta"] == 1 and m["open"] == 1 and m["chamfer"] == pytest.approx(0.5)
     assert m["hausdorff"] == pytest.approx(2.0)
-    assert candidates_to_points(np.array([[np.pi / 2, 2.0, 1.0]]), np.array([1.0, 1.0, 0.0])) \
-        == pytest.approx(np.array([[1.0, 3.0]]))
+    assert candidates_to_points(
+        np.array([[np.pi / 2, 2.0, 1.0]]), np.array([1.0, 1.0, 0.0])
+    ) == pytest.approx(np.array([[1.0, 3.0]]))
 
 
 def test_checkpoint_round_trip(tmp_path) -> None:
@@ -150,8 +160,12 @@ def test_missing_checkpoint_and_missing_depth_errors(tmp_path, shipped) -> None:
 def test_env_end_to_end_with_shipped_checkpoint_in_free_space() -> None:
     """On test houses the shipped network's candidates all lie in free space; steps work."""
     sensor = {"width": 64, "height": 64, "semantic": False}
-    env = gym.make("VLNCE-Waypoint-v0", split="test", waypoint_predictor="learned", max_steps=4, sensor=sensor)
-    ref = gym.make("VLNCE-Waypoint-v0", split="test", waypoint_predictor="oracle", max_steps=4, sensor=sensor)
+    env = gym.make(
+        "VLNCE-Waypoint-v0", split="test", waypoint_predictor="learned", max_steps=4, sensor=sensor
+    )
+    ref = gym.make(
+        "VLNCE-Waypoint-v0", split="test", waypoint_predictor="oracle", max_steps=4, sensor=sensor
+    )
     assert env.observation_space == ref.observation_space and env.action_space == ref.action_space
     n_cands = 0
     for episode in (0, 18):  # two episodes in one test house (18 houses: episode 18 is in house 0)
@@ -162,7 +176,9 @@ def test_env_end_to_end_with_shipped_checkpoint_in_free_space() -> None:
             c = obs["candidates"]
             assert c[:, 2].sum() >= 1  # something to walk to
             pts = candidates_to_points(c, np.asarray(info["agent_pose"]))
-            assert env.unwrapped.grid.is_free(pts).all(), f"candidate in an obstacle at {info['agent_pose']}"
+            assert env.unwrapped.grid.is_free(pts).all(), (
+                f"candidate in an obstacle at {info['agent_pose']}"
+            )
             n_cands += len(pts)
             obs, _, term, trunc, info = env.step(int(info["oracle_action"]) or 1)
             done = term or trunc
@@ -171,8 +187,10 @@ def test_env_end_to_end_with_shipped_checkpoint_in_free_space() -> None:
 
 
 def test_depth_free_runs_by_hand() -> None:
-    """A wall 1 m ahead stops the disc at 1 - r; open headings run to 3 m; a point 0.19 m behind
-    stops only the headings toward it."""
+    """A wall 1 m ahead stops the disc at 1 - r; open headings run to 3 m.
+
+    A point 0.19 m behind stops only the headings toward it.
+    """
     from vlnce_gym.waypoints.clearance import depth_free_runs
 
     wall = np.stack([np.full(81, 1.0), np.linspace(-2, 2, 81)], axis=1)
@@ -185,7 +203,7 @@ def test_depth_free_runs_by_hand() -> None:
 
 
 def test_depth_points_of_a_round_room() -> None:
-    """A panorama with planar depth 1.5 m everywhere gives obstacle points 1.5-2.1 m away, all around."""
+    """Planar depth 1.5 m everywhere gives obstacle points 1.5-2.1 m away, all around."""
     from vlnce_gym.waypoints.clearance import depth_free_runs, depth_points
 
     pts = depth_points(np.full((12, 8, 8, 1), 1.5, dtype=np.float32))
@@ -200,15 +218,17 @@ def test_bump_memory_masks_a_failed_heading_until_the_agent_moves(monkeypatch) -
     """A second query at the same position masks the current yaw; moving clears the memory."""
     pred = LearnedWaypointPredictor()
     heat = np.zeros((NUM_HEADINGS, 12))
-    bump(heat, 0, 7, 0.9)    # straight ahead (the yaw the agent turned to)
-    bump(heat, 40, 7, 0.5)   # +120 deg
+    bump(heat, 0, 7, 0.9)  # straight ahead (the yaw the agent turned to)
+    bump(heat, 40, 7, 0.5)  # +120 deg
     monkeypatch.setattr(pred, "heatmap", lambda q: heat)
 
     class Q:
         def __init__(self, pose):
             self.pose = np.asarray(pose, dtype=np.float64)
 
-    assert pred.predict(Q([1.0, 1.0, 0.3]), 3)[0, 0] == pytest.approx(0.0)  # first query: ahead offered
+    assert pred.predict(Q([1.0, 1.0, 0.3]), 3)[0, 0] == pytest.approx(
+        0.0
+    )  # first query: ahead offered
     c = pred.predict(Q([1.0, 1.0, 0.3]), 3)  # did not move: ahead was blocked
     assert c[0, 0] == pytest.approx(heading_of_bin(40)) and c[1, 2] == 0
     assert pred.predict(Q([1.5, 1.0, 0.3]), 3)[0, 0] == pytest.approx(0.0)  # moved: memory cleared

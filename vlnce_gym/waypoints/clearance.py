@@ -20,7 +20,9 @@ MAX_HEIGHT = 2.0  # below door frames (2.1 m) and the ceiling
 MAX_POINTS_PX = 64  # views are strided to at most this many pixels a side
 
 
-def depth_points(depth: np.ndarray, hfov_deg: float = 90.0, camera_height: float = 1.25) -> np.ndarray:
+def depth_points(
+    depth: np.ndarray, hfov_deg: float = 90.0, camera_height: float = 1.25
+) -> np.ndarray:
     """Nearest obstacle point of each pixel column, (N, 2) in the agent frame (x ahead, y left).
 
     Args:
@@ -32,10 +34,10 @@ def depth_points(depth: np.ndarray, hfov_deg: float = 90.0, camera_height: float
     d = d[..., 0] if d.ndim == 4 else d
     v, h, w = d.shape
     sh, sw = max(1, h // MAX_POINTS_PX), max(1, w // MAX_POINTS_PX)
-    d = d[:, sh // 2::sh, sw // 2::sw]
+    d = d[:, sh // 2 :: sh, sw // 2 :: sw]
     fx = (w / 2) / np.tan(np.deg2rad(hfov_deg) / 2)
-    cols = ((np.arange(w)[sw // 2::sw] + 0.5) - w / 2) / fx  # tan of the angle right of the axis
-    rows = ((np.arange(h)[sh // 2::sh] + 0.5) - h / 2) / fx  # tan of the angle below the axis
+    cols = ((np.arange(w)[sw // 2 :: sw] + 0.5) - w / 2) / fx  # tan of the angle right of the axis
+    rows = ((np.arange(h)[sh // 2 :: sh] + 0.5) - h / 2) / fx  # tan of the angle below the axis
     fwd = d
     height = camera_height - d * rows[None, :, None]
     keep = (d > 0) & (height > MIN_HEIGHT) & (height < MAX_HEIGHT)
@@ -49,8 +51,10 @@ def depth_points(depth: np.ndarray, hfov_deg: float = 90.0, camera_height: float
     return np.stack([x[seen], y[seen]], axis=-1)
 
 
-def depth_free_runs(points: np.ndarray, clearance: float = 0.18, max_dist: float = float(DISTANCES[-1])) -> np.ndarray:
-    """(120,) metres a disc of radius ``clearance`` can travel along each heading bin before a point."""
+def depth_free_runs(
+    points: np.ndarray, clearance: float = 0.18, max_dist: float = float(DISTANCES[-1])
+) -> np.ndarray:
+    """(120,) metres a disc of radius ``clearance`` travels along each heading bin unblocked."""
     a = heading_of_bin(np.arange(NUM_HEADINGS))
     u = np.stack([np.cos(a), np.sin(a)], axis=1)  # (120, 2)
     points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
@@ -63,7 +67,7 @@ def depth_free_runs(points: np.ndarray, clearance: float = 0.18, max_dist: float
     # stand a little closer than ``clearance``) blocks every heading toward it (stop < 0 -> 0),
     # while moving away from it stays free. Points behind never block.
     hit = (perp < clearance) & (along > 0)
-    stop = along - np.sqrt(np.maximum(clearance ** 2 - perp ** 2, 0.0))
+    stop = along - np.sqrt(np.maximum(clearance**2 - perp**2, 0.0))
     run = np.where(hit, stop, np.inf).min(axis=1)
     return np.clip(run, 0.0, max_dist)
 

@@ -37,9 +37,13 @@ def set_distances(pred: np.ndarray, gt: np.ndarray) -> tuple[float, float]:
 def pose_metrics(pred: np.ndarray, gt: np.ndarray, pose: np.ndarray, grid) -> dict:
     """Metrics of one pose from (K, 3) predicted and ground-truth candidate arrays."""
     p, g = candidates_to_points(pred, pose), candidates_to_points(gt, pose)
-    out = {"delta": abs(len(p) - len(g)), "n_pred": len(p), "n_gt": len(g),
-           "open": int(grid.is_free(p).sum()) if len(p) else 0,
-           "reach": sum(grid.segment_free(pose[:2], q) for q in p)}
+    out = {
+        "delta": abs(len(p) - len(g)),
+        "n_pred": len(p),
+        "n_gt": len(g),
+        "open": int(grid.is_free(p).sum()) if len(p) else 0,
+        "reach": sum(grid.segment_free(pose[:2], q) for q in p),
+    }
     if len(p) and len(g):
         out["chamfer"], out["hausdorff"] = set_distances(p, g)
     return out
@@ -64,9 +68,17 @@ def summarize(rows: list[dict], times_ms: list[float]) -> dict:
     }
 
 
-def evaluate_waypoints(predictor: WaypointPredictor, split: str = "val_unseen", houses: int = 0,
-                       poses_per_house: int = 20, k: int = 5, resolution: int = 64, salt: int = 9,
-                       progress: bool = True, seeds: tuple[int, ...] | None = None) -> dict:
+def evaluate_waypoints(
+    predictor: WaypointPredictor,
+    split: str = "val_unseen",
+    houses: int = 0,
+    poses_per_house: int = 20,
+    k: int = 5,
+    resolution: int = 64,
+    salt: int = 9,
+    progress: bool = True,
+    seeds: tuple[int, ...] | None = None,
+) -> dict:
     """Render panoramas at sampled free poses of a split's houses and score the predictor.
 
     Args:
@@ -94,8 +106,17 @@ def evaluate_waypoints(predictor: WaypointPredictor, split: str = "val_unseen", 
     for seed in tqdm(seeds, desc=f"waypoints ({split})", disable=not progress):
         house = generate_house(seed)
         built = build_scene(house, "raster")
-        rig = PanoramaRig(built, resolution, resolution, 12, 90.0, 1.25, depth=True, semantic=False,
-                          shader="raster")
+        rig = PanoramaRig(
+            built,
+            resolution,
+            resolution,
+            12,
+            90.0,
+            1.25,
+            depth=True,
+            semantic=False,
+            shader="raster",
+        )
         alive = (built, rig)  # the previous scene is released only now (keeps compiled shaders)
         grid = house.grid(0.18)
         for pose in sample_poses(house, poses_per_house, np.random.default_rng([seed, salt])):

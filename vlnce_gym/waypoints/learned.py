@@ -32,17 +32,30 @@ DEFAULT_CHECKPOINT = Path(__file__).resolve().parent / "checkpoints" / "learned.
 class LearnedWaypointPredictor:
     """Candidates from a trained heatmap network (see the module docstring)."""
 
-    def __init__(self, checkpoint: str | Path | None = None, window: tuple[int, int] = (9, 12),
-                 threshold: float = 0.02, min_distance: float = 0.5, depth_check: bool = True,
-                 clearance: float = 0.18, remember_bumps: bool = True, bump_width: int = 6) -> None:
-        """Checkpoint (the shipped one when None), NMS window and threshold, shortest candidate,
+    def __init__(
+        self,
+        checkpoint: str | Path | None = None,
+        window: tuple[int, int] = (9, 12),
+        threshold: float = 0.02,
+        min_distance: float = 0.5,
+        depth_check: bool = True,
+        clearance: float = 0.18,
+        remember_bumps: bool = True,
+        bump_width: int = 6,
+    ) -> None:
+        """Build the predictor (the network loads on first use).
+
+        Checkpoint (the shipped one when None), NMS window and threshold, shortest candidate,
         whether to mask the heatmap by depth free runs and the disc radius used for them, and
-        whether to mask headings of failed moves (+- ``bump_width`` heading bins)."""
+        whether to mask headings of failed moves (+- ``bump_width`` heading bins).
+        """
         self.checkpoint = Path(checkpoint) if checkpoint else DEFAULT_CHECKPOINT
         if not self.checkpoint.is_file():
             raise FileNotFoundError(
                 f"waypoint checkpoint {self.checkpoint} not found; train one with "
-                "`python -m scripts.train_waypoints --out <path>` or reinstall vlnce_gym to get the shipped one.")
+                "`python -m scripts.train_waypoints --out <path>` "
+                "or reinstall vlnce_gym to get the shipped one."
+            )
         self.window = tuple(window)
         self.threshold = threshold
         self.min_distance = min_distance
@@ -78,7 +91,9 @@ class LearnedWaypointPredictor:
         if query.depth is None:
             raise ValueError(
                 "the learned waypoint predictor needs the depth panorama, but the env gave none: "
-                "create the env with render=True and sensor depth enabled, or use waypoint_predictor='oracle'.")
+                "create the env with render=True and sensor depth enabled, "
+                "or use waypoint_predictor='oracle'."
+            )
         depth = np.asarray(query.depth)
         heat = self.heatmaps(depth[None])[0]
         if self.depth_check:
@@ -90,7 +105,9 @@ class LearnedWaypointPredictor:
     def candidates_from_heatmap(self, heat: np.ndarray, k: int) -> np.ndarray:
         """(k, 3) candidates from one heatmap by NMS."""
         peaks = nms(heat, k, self.window, self.threshold)
-        return pack_candidates([(float(heading_of_bin(i)), float(DISTANCES[j])) for i, j, _ in peaks], k)
+        return pack_candidates(
+            [(float(heading_of_bin(i)), float(DISTANCES[j])) for i, j, _ in peaks], k
+        )
 
     def _mask_bumps(self, heat: np.ndarray, pose: np.ndarray) -> np.ndarray:
         """Record a failed move (same position as the last query) and mask the bumped headings."""

@@ -42,12 +42,16 @@ class NetConfig:
 
 def downsample_depth(depth: np.ndarray | torch.Tensor, size: int) -> torch.Tensor:
     """Area-downsample depth (B, V, H, W[, 1]) metres to (B, V, size, size) float32."""
-    t = torch.as_tensor(np.asarray(depth, dtype=np.float32) if not torch.is_tensor(depth) else depth)
+    t = torch.as_tensor(
+        np.asarray(depth, dtype=np.float32) if not torch.is_tensor(depth) else depth
+    )
     t = t.float()
     if t.ndim == 5:
         t = t[..., 0]
     if t.ndim != 4:
-        raise ValueError(f"depth must be (B, V, H, W) or (B, V, H, W, 1), got shape {tuple(t.shape)}.")
+        raise ValueError(
+            f"depth must be (B, V, H, W) or (B, V, H, W, 1), got shape {tuple(t.shape)}."
+        )
     b, v, h, w = t.shape
     if (h, w) == (size, size):
         return t
@@ -64,7 +68,11 @@ class NeighbourAttention(nn.Module):
             raise ValueError(f"dim ({dim}) must be divisible by heads ({heads}).")
         self.heads, self.offsets = heads, list(range(-neighbours, neighbours + 1))
         self.offset_emb = nn.Parameter(torch.zeros(len(self.offsets), dim))
-        self.q, self.kv, self.out = nn.Linear(dim, dim), nn.Linear(dim, 2 * dim), nn.Linear(dim, dim)
+        self.q, self.kv, self.out = (
+            nn.Linear(dim, dim),
+            nn.Linear(dim, 2 * dim),
+            nn.Linear(dim, dim),
+        )
         self.norm1, self.norm2 = nn.LayerNorm(dim), nn.LayerNorm(dim)
         self.ffn = nn.Sequential(nn.Linear(dim, 2 * dim), nn.GELU(), nn.Linear(2 * dim, dim))
 
@@ -72,9 +80,15 @@ class NeighbourAttention(nn.Module):
         """(B, V, D) -> (B, V, D)."""
         b, v, d = x.shape
         h = self.norm1(x)
-        neigh = torch.stack([torch.roll(h, -o, dims=1) for o in self.offsets], dim=2) + self.offset_emb
+        neigh = (
+            torch.stack([torch.roll(h, -o, dims=1) for o in self.offsets], dim=2) + self.offset_emb
+        )
         q = self.q(h).reshape(b, v, self.heads, 1, d // self.heads)
-        k, val = self.kv(neigh).reshape(b, v, len(self.offsets), 2, self.heads, d // self.heads).unbind(3)
+        k, val = (
+            self.kv(neigh)
+            .reshape(b, v, len(self.offsets), 2, self.heads, d // self.heads)
+            .unbind(3)
+        )
         k, val = k.transpose(2, 3), val.transpose(2, 3)  # (B, V, heads, N, d/h)
         att = torch.softmax((q * k).sum(-1) / (d // self.heads) ** 0.5, dim=-1)  # (B, V, heads, N)
         mixed = (att.unsqueeze(-1) * val).sum(3).reshape(b, v, d)
@@ -93,11 +107,21 @@ class WaypointNet(nn.Module):
             raise ValueError(f"input size {c.size} must be divisible by 2**{len(c.channels)}.")
         convs, cin = [], 2
         for cout in c.channels:
-            convs += [nn.Conv2d(cin, cout, 3, stride=2, padding=1), nn.GroupNorm(4, cout), nn.ReLU()]
+            convs += [
+                nn.Conv2d(cin, cout, 3, stride=2, padding=1),
+                nn.GroupNorm(4, cout),
+                nn.ReLU(),
+            ]
             cin = cout
-        self.encoder = nn.Sequential(*convs, nn.Flatten(),
-                                     nn.Linear(cin * (c.size // 2 ** len(c.channels)) ** 2, c.dim), nn.ReLU())
-        self.layers = nn.ModuleList(NeighbourAttention(c.dim, c.heads, c.neighbours) for _ in range(c.layers))
+        self.encoder = nn.Sequential(
+            *convs,
+            nn.Flatten(),
+            nn.Linear(cin * (c.size // 2 ** len(c.channels)) ** 2, c.dim),
+            nn.ReLU(),
+        )
+        self.layers = nn.ModuleList(
+            NeighbourAttention(c.dim, c.heads, c.neighbours) for _ in range(c.layers)
+        )
         self.norm = nn.LayerNorm(c.dim)
         self.per_view = NUM_HEADINGS // NUM_VIEWS
         self.head = nn.Linear(c.dim, self.per_view * len(DISTANCES))
@@ -108,11 +132,15 @@ class WaypointNet(nn.Module):
         x = downsample_depth(depth, c.size)
         b, v = x.shape[:2]
         if v != NUM_VIEWS:
-            raise ValueError(f"the learned predictor needs {NUM_VIEWS} views at 30 degrees, got {v}.")
+            raise ValueError(
+                f"the learned predictor needs {NUM_VIEWS} views at 30 degrees, got {v}."
+            )
         x = x.clamp(0.0, MAX_INPUT_DEPTH) / MAX_INPUT_DEPTH
-        # Second channel: the row index (where the floor is), so far/near floor is easy to tell apart.
+        # Second channel: the row coordinate (where the floor is), so near/far floor is told apart.
         rows = torch.linspace(-1.0, 1.0, c.size, device=x.device).view(1, 1, c.size, 1).expand_as(x)
-        tokens = self.encoder(torch.stack([x, rows], dim=2).reshape(b * v, 2, c.size, c.size)).reshape(b, v, -1)
+        tokens = self.encoder(
+            torch.stack([x, rows], dim=2).reshape(b * v, 2, c.size, c.size)
+        ).reshape(b, v, -1)
         for layer in self.layers:
             tokens = layer(tokens)
         out = self.head(self.norm(tokens)).reshape(b, v * self.per_view, len(DISTANCES))
@@ -121,7 +149,10 @@ class WaypointNet(nn.Module):
 
 
 def mirror(depth: torch.Tensor, heat: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """Left-right mirror of a panorama (B, 12, S, S) and its heatmap (B, 120, 12): heading -> -heading."""
+    """Left-right mirror of a panorama (B, 12, S, S) and its heatmap (B, 120, 12).
+
+    Heading h becomes -h: view j becomes view -j, flipped left-right.
+    """
     idx_v = (-torch.arange(NUM_VIEWS)) % NUM_VIEWS
     idx_h = (-torch.arange(NUM_HEADINGS)) % NUM_HEADINGS
     return depth[:, idx_v].flip(-1), heat[:, idx_h]
@@ -139,5 +170,7 @@ def load_checkpoint(path) -> tuple[WaypointNet, dict]:
     cfg = dict(ckpt["config"])
     cfg["channels"] = tuple(cfg["channels"])
     model = WaypointNet(NetConfig(**cfg))
-    model.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in ckpt["state_dict"].items()})
+    model.load_state_dict(
+        {k: v.float() if v.is_floating_point() else v for k, v in ckpt["state_dict"].items()}
+    )
     return model.eval(), ckpt.get("meta", {})

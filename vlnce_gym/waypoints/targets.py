@@ -36,8 +36,9 @@ def reach_mask(runs: np.ndarray) -> np.ndarray:
     return DISTANCES[None, :] <= np.asarray(runs)[..., :, None] + 1e-6
 
 
-def ground_truth_peaks(query: WaypointQuery, k: int = MAX_PEAKS,
-                       oracle: OracleWaypointPredictor | None = None) -> np.ndarray:
+def ground_truth_peaks(
+    query: WaypointQuery, k: int = MAX_PEAKS, oracle: OracleWaypointPredictor | None = None
+) -> np.ndarray:
     """(k, 3) float32 rows (heading bin, distance bin, oracle score); score 0 marks padding."""
     oracle = oracle or OracleWaypointPredictor()
     peaks = nms(oracle.heatmap(query), k, oracle.window, oracle.threshold)
@@ -71,8 +72,18 @@ def peaks_to_points(peaks: np.ndarray, pose: np.ndarray) -> np.ndarray:
     peaks = np.asarray(peaks)
     valid = peaks[peaks[:, 2] > 0]
     return candidates_to_points(
-        np.stack([heading_of_bin(valid[:, 0].astype(int)), DISTANCES[valid[:, 1].astype(int)],
-                  np.ones(len(valid))], axis=1) if len(valid) else np.zeros((0, 3)), pose)
+        np.stack(
+            [
+                heading_of_bin(valid[:, 0].astype(int)),
+                DISTANCES[valid[:, 1].astype(int)],
+                np.ones(len(valid)),
+            ],
+            axis=1,
+        )
+        if len(valid)
+        else np.zeros((0, 3)),
+        pose,
+    )
 
 
 def candidates_to_points(cands: np.ndarray, pose: np.ndarray) -> np.ndarray:
@@ -83,7 +94,9 @@ def candidates_to_points(cands: np.ndarray, pose: np.ndarray) -> np.ndarray:
     return np.stack([pose[0] + cands[:, 1] * np.cos(a), pose[1] + cands[:, 1] * np.sin(a)], axis=1)
 
 
-def sample_poses(house: House, n: int, rng: np.random.Generator, agent_radius: float = 0.18) -> np.ndarray:
+def sample_poses(
+    house: House, n: int, rng: np.random.Generator, agent_radius: float = 0.18
+) -> np.ndarray:
     """(n, 3) free poses (x, y, yaw) in the house's main free region, some next to doorways."""
     grid = house.grid(agent_radius)
     cells = np.argwhere(main_free_space(house, agent_radius))
@@ -93,8 +106,12 @@ def sample_poses(house: House, n: int, rng: np.random.Generator, agent_radius: f
     if len(doors):
         near = np.min(np.linalg.norm(xy[:, None] - doors[None], axis=-1), axis=1) < 1.5
     n_door = int(round(n * NEAR_DOOR_SHARE)) if near.any() else 0
-    pick = np.concatenate([rng.choice(np.flatnonzero(near), n_door) if n_door else np.zeros(0, int),
-                           rng.choice(len(xy), n - n_door)])
+    pick = np.concatenate(
+        [
+            rng.choice(np.flatnonzero(near), n_door) if n_door else np.zeros(0, int),
+            rng.choice(len(xy), n - n_door),
+        ]
+    )
     jitter = rng.uniform(-0.5, 0.5, (n, 2)) * grid.resolution
     pts = xy[pick] + jitter
     pts = np.where(grid.is_free(pts)[:, None], pts, xy[pick])
