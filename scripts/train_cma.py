@@ -58,11 +58,10 @@ def _per_round(text: str, rounds: int, cast=float) -> list:
     return vals
 
 
-def _train_indices(n_total: int, count: int, rng: np.random.Generator, houses: int = 60) -> list[int]:
+def _train_indices(n_total: int, count: int, rng: np.random.Generator, houses: int) -> list[int]:
     """A random sample of train episodes, ordered by house so each house's scene is built once."""
     picked = rng.choice(n_total, size=min(count, n_total), replace=False)
-    return sorted(int(i) for i in picked) if houses <= 0 else sorted((int(i) for i in picked),
-                                                                     key=lambda i: (i % houses, i))
+    return sorted((int(i) for i in picked), key=lambda i: (i % houses, i))
 
 
 def _make_env(split: str, res: int):
@@ -145,11 +144,13 @@ def main(argv: list[str] | None = None) -> int:
     env = _make_env("train", args.resolution)
     val_env = _make_env(args.val_split, args.resolution)
     n_train = len(env.unwrapped.episodes)
+    spec = getattr(env.unwrapped.episodes, "spec", None)
+    houses = len(spec.house_seeds) if spec is not None else 1  # episode i is in house i % houses
     env_steps = int(rows[-1]["env_steps"]) if rows else 0
     val_idx = list(range(args.val_start, args.val_start + args.val_episodes))
     for r in range(start_round, len(betas)):
         shard = Buffer()
-        idx = _train_indices(n_train, episodes[r], rng)
+        idx = _train_indices(n_train, episodes[r], rng, houses)
         roll = rollout(env, policy, idx, betas[r], args.resolution, rng, shard, not args.quiet,
                        desc=f"round {r} rollouts (beta {betas[r]})")
         env_steps += roll["env_steps"]

@@ -36,7 +36,6 @@ class CMAAgent(AgentBase):
         self.rng = np.random.default_rng(seed)
         torch.manual_seed(seed)
         self.history = History()
-        self.stops_by_limit = 0
 
     def reset(self, obs: dict, info: dict) -> None:
         """Start an episode: clear the history."""

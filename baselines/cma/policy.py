@@ -63,6 +63,7 @@ class CMAPolicy(ActorCriticPolicy):
     """
 
     def __init__(self, *args, **kwargs) -> None:
+        """Same arguments as ``ActorCriticPolicy``; extractor, empty net_arch and no ortho init by default."""
         kwargs.setdefault("features_extractor_class", CMAExtractor)
         kwargs.setdefault("net_arch", dict(pi=[], vf=[]))
         kwargs.setdefault("ortho_init", False)
