@@ -55,7 +55,7 @@ def table_html(summaries: list[dict]) -> str:
 MAP_SCALE = 60  # pixels per metre of the report's maps
 CSS = """body{font-family:sans-serif;margin:1.5em;max-width:1400px;color:#222}
 table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #bbb;padding:3px 7px;text-align:right}
-th{background:#eee}td:first-child{text-align:left}.agent{border-top:2px solid #888;margin-top:1.5em}
+th{background:#eee}td:first-child,th:first-child{text-align:left}.agent{border-top:2px solid #888;margin-top:1.5em}
 img{max-width:100%;image-rendering:auto}.strip{display:block;margin:2px 0 8px}
 .ok{color:#070}.bad{color:#a00}pre{white-space:pre-wrap;background:#f6f6f6;padding:6px;font-size:85%}
 .instr{font-size:110%;background:#f3f7ff;padding:8px;border-left:4px solid #36c}
@@ -75,6 +75,13 @@ def find_runs(folder: Path) -> dict[str, Path]:
     if (folder / "episodes.jsonl").exists():
         return {_agent_name(folder): folder}
     runs = {_agent_name(d): d for d in sorted(folder.iterdir()) if (d / "episodes.jsonl").exists()}
+    order = []
+    if (folder / "summary.json").exists():  # vlnce-compare's --agents order
+        try:
+            order = [a["agent"] for a in json.loads((folder / "summary.json").read_text()).get("agents", [])]
+        except (json.JSONDecodeError, AttributeError, KeyError, TypeError):
+            order = []
+    runs = dict(sorted(runs.items(), key=lambda kv: (order.index(kv[0]) if kv[0] in order else len(order), kv[0])))
     if not runs:
         raise ValueError(f"{folder} holds no episodes.jsonl (nor do its sub-folders); point the "
                          "report at a vlnce-eval or vlnce-compare --out folder.")
