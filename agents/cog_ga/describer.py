@@ -63,6 +63,17 @@ def infer_room(objects: list[str], min_evidence: float = 0.6) -> str:
     return ROOM_NAMES[int(order[0])]
 
 
+def room_probabilities(objects: list[str], weights: list[float] | None = None) -> dict[str, float]:
+    """P(room type | visible objects) under the furniture prior (uniform over rooms a priori)."""
+    score = np.zeros(len(ROOM_NAMES))
+    for k, o in enumerate(objects):
+        if o in _CAT_INDEX and o != "door":
+            score += (1.0 if weights is None else weights[k]) * _LOG_PRIOR[:, _CAT_INDEX[o]]
+    p = np.exp(score - score.max())
+    p /= p.sum()
+    return {r: float(v) for r, v in zip(ROOM_NAMES, p)}
+
+
 def nearest_color(rgb: np.ndarray, palette: dict[str, tuple[float, float, float]]) -> str:
     """Name of the palette colour closest to a mean sRGB colour in [0, 1] (brightness-tolerant)."""
     v = np.asarray(rgb, dtype=float)
@@ -88,6 +99,7 @@ class WaypointDescription:
     categories: list[str] = field(default_factory=list)
     object_depth: dict[str, float] = field(default_factory=dict)  # category -> nearest metres
     room: str = "unknown"  # 'where'
+    room_probs: dict[str, float] = field(default_factory=dict)  # P(room type | objects toward it)
     floor_color: str = ""
 
     def text(self, with_distance: bool = False) -> str:
@@ -143,8 +155,10 @@ class SemanticDescriber:
             desc.objects.append(f"{color} {name}".strip())
             desc.categories.append(name)
             desc.object_depth[name] = round(dist, 2)
-        close = [n for dist, n, _ in found if dist < distance + 3.0]
-        desc.room = infer_room(close or desc.categories)
+        # the room a candidate leads into: objects around and beyond its end count most
+        close = [(n, 1.0 if dist >= distance - 0.75 else 0.4) for dist, n, _ in found if dist < distance + 3.0]
+        desc.room = infer_room([n for n, w in close if w == 1.0] or [n for n, _ in close] or desc.categories)
+        desc.room_probs = room_probabilities([n for n, _ in close], [w for _, w in close])
         floor = near & (s == CATEGORIES.index("floor")) & (np.abs(d - distance) < 1.5)
         if floor.sum() > 20:
             desc.floor_color = nearest_color(c[floor].mean(axis=0), FLOOR_COLORS)

@@ -153,12 +153,12 @@ class Planner:
         target_seen = any(d.room == sub.where for d in descriptions) if sub.where else True
         turn = next((v for w, v in _TURN_WORDS.items() if w in sub.text.lower()), 0.0)
         for k, d in enumerate(descriptions, start=1):
-            if sub.where and d.room == sub.where:
-                f["where"][k] = 1.0
+            if sub.where and (d.room == sub.where or d.room_probs.get(sub.where, 0.0) > 0.5):
+                f["where"][k] = max(d.room_probs.get(sub.where, 0.0), float(d.room == sub.where))
                 if sub.where_floor and d.floor_color == sub.where_floor:
                     f["floor"][k] = 1.0
             if sub.leave and d.room == sub.leave:
-                f["leave"][k] = -1.0
+                f["leave"][k] = -max(d.room_probs.get(sub.leave, 0.0), 0.5)
             if sub.what and sub.what in d.categories:
                 f["what"][k] = 1.0
                 gap = abs(d.object_depth[sub.what] - d.distance)
