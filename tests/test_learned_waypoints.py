@@ -10,6 +10,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch
+from gymnasium.utils.env_checker import check_env
 
 import vlnce_gym  # noqa: F401  (registers the env)
 from vlnce_gym.waypoints import PREDICTORS, make_predictor
@@ -169,7 +170,10 @@ def test_env_end_to_end_with_shipped_checkpoint_in_free_space() -> None:
     assert env.observation_space == ref.observation_space and env.action_space == ref.action_space
     n_cands = 0
     for episode in (0, 18):  # two episodes in one test house (18 houses: episode 18 is in house 0)
-        obs, info = env.reset(options={"episode_index": episode})
+        first, _ = env.reset(options={"episode_index": episode})
+        obs, info = env.reset(options={"episode_index": episode})  # same start: same candidates
+        assert np.array_equal(first["candidates"], obs["candidates"])
+        assert env.unwrapped.predictor._bumped == []
         done = False
         while not done:
             assert env.observation_space.contains(obs)
@@ -184,6 +188,7 @@ def test_env_end_to_end_with_shipped_checkpoint_in_free_space() -> None:
             done = term or trunc
         assert "vln" in info and info["steps"] >= 1
     assert n_cands >= 10
+    check_env(env.unwrapped, skip_render_check=True)  # determinism with the stateful predictor
 
 
 def test_depth_free_runs_by_hand() -> None:
@@ -232,3 +237,6 @@ def test_bump_memory_masks_a_failed_heading_until_the_agent_moves(monkeypatch) -
     c = pred.predict(Q([1.0, 1.0, 0.3]), 3)  # did not move: ahead was blocked
     assert c[0, 0] == pytest.approx(heading_of_bin(40)) and c[1, 2] == 0
     assert pred.predict(Q([1.5, 1.0, 0.3]), 3)[0, 0] == pytest.approx(0.0)  # moved: memory cleared
+    pred.predict(Q([1.5, 1.0, 0.3]), 3)
+    pred.reset()  # a new episode starting where the last query was is not a failed move
+    assert pred.predict(Q([1.5, 1.0, 0.3]), 3)[0, 0] == pytest.approx(0.0)

@@ -113,6 +113,8 @@ class VLNCEWaypointEnv(gym.Env):
         self.invalid_actions = 0
         self.called_stop = False
         self._done = False
+        # A stateful predictor (the learned one remembers failed moves) starts each episode afresh.
+        getattr(self.predictor, "reset", lambda: None)()
         self._last_obs = self._observe()
         info = self._info(invalid=False)
         # Privileged, for teachers and Cog-GA's reflection on the train split only.

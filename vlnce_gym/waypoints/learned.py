@@ -109,6 +109,11 @@ class LearnedWaypointPredictor:
             [(float(heading_of_bin(i)), float(DISTANCES[j])) for i, j, _ in peaks], k
         )
 
+    def reset(self) -> None:
+        """Forget failed moves (the env calls this at every episode start)."""
+        self._last_xy = None
+        self._bumped = []
+
     def _mask_bumps(self, heat: np.ndarray, pose: np.ndarray) -> np.ndarray:
         """Record a failed move (same position as the last query) and mask the bumped headings."""
         xy, yaw = np.asarray(pose[:2], dtype=np.float64), float(pose[2])
