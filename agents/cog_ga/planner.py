@@ -31,7 +31,7 @@ _TURN_WORDS = {"left": 1.0, "right": -1.0}
 class PlannerWeights:
     """Weights of the fused score (see the module docstring)."""
 
-    llm: float = 0.3
+    llm: float = 0.1
     similarity: float = 1.0
     where: float = 1.5
     floor: float = 0.5
