@@ -14,7 +14,7 @@ import os
 from pathlib import Path
 
 from vlnce_gym.waypoints import make_predictor
-from vlnce_gym.waypoints.evaluation import evaluate_waypoints
+from vlnce_gym.waypoints.evaluation import benchmark_predictor, evaluate_waypoints
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -31,6 +31,12 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--k", type=int, default=5, help="candidates per pose")
     p.add_argument("--resolution", type=int, default=64)
     p.add_argument("--threads", type=int, default=1, help="torch threads")
+    p.add_argument(
+        "--bench",
+        type=int,
+        default=0,
+        help="time N repeated predictions on one panorama (skips the metrics when --poses 0)",
+    )
     p.add_argument("--out", default=None, help="write the figures to this JSON file")
     args = p.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", str(args.threads))
@@ -38,15 +44,18 @@ def main(argv: list[str] | None = None) -> None:
 
     torch.set_num_threads(args.threads)
     predictor = make_predictor(args.predictor, **json.loads(args.kwargs))
-    figures = evaluate_waypoints(
-        predictor,
-        args.split,
-        args.houses,
-        args.poses,
-        args.k,
-        args.resolution,
-        seeds=tuple(int(x) for x in args.house_seeds.split(",") if x) or None,
-    )
+    seeds = tuple(int(x) for x in args.house_seeds.split(",") if x) or None
+    figures = {}
+    if args.poses > 0:
+        figures.update(
+            evaluate_waypoints(
+                predictor, args.split, args.houses, args.poses, args.k, args.resolution, seeds=seeds
+            )
+        )
+    if args.bench > 0:
+        figures.update(
+            benchmark_predictor(predictor, args.split, args.k, args.resolution, args.bench)
+        )
     figures.update(
         predictor=args.predictor,
         kwargs=json.loads(args.kwargs),

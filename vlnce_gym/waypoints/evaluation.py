@@ -127,3 +127,43 @@ def evaluate_waypoints(
             rows.append(pose_metrics(pred, oracle.predict(q, k), pose, grid))
     del alive
     return summarize(rows, times)
+
+
+def benchmark_predictor(
+    predictor: WaypointPredictor,
+    split: str = "val_unseen",
+    k: int = 5,
+    resolution: int = 64,
+    repeats: int = 200,
+) -> dict:
+    """Median and 90th-percentile milliseconds of ``predict`` on one rendered panorama.
+
+    The panorama is taken at a free pose of the split's first house; the same query is
+    predicted ``repeats`` times after 5 warm-up calls; a predictor's optional ``reset()`` is
+    called before each (untimed), as at an episode start, so memory does not pile up.
+    """
+    from vlnce_gym.episodes.splits import get_split
+    from vlnce_gym.scene.builder import build_scene
+    from vlnce_gym.scene.house import generate_house
+    from vlnce_gym.sensors.panorama import PanoramaRig
+
+    house = generate_house(get_split(split).house_seeds[0])
+    built = build_scene(house, "raster")
+    rig = PanoramaRig(
+        built, resolution, resolution, 12, 90.0, 1.25, depth=True, semantic=False, shader="raster"
+    )
+    pose = sample_poses(house, 1, np.random.default_rng(0))[0]
+    q = WaypointQuery(pose, house.grid(0.18), house.layout, rig.capture(pose)["depth"])
+    for _ in range(5):
+        predictor.predict(q, k)
+    times, reset = [], getattr(predictor, "reset", lambda: None)
+    for _ in range(repeats):
+        reset()
+        t0 = time.perf_counter()
+        predictor.predict(q, k)
+        times.append(1000 * (time.perf_counter() - t0))
+    return {
+        "bench_repeats": repeats,
+        "bench_ms_median": float(np.median(times)),
+        "bench_ms_p90": float(np.percentile(times, 90)),
+    }
