@@ -1,7 +1,7 @@
 """Learned waypoint predictor: the depth panorama through :class:`WaypointNet`, then NMS.
 
-It reads only ``query.depth`` (never the grid or the layout), so it needs the env to render
-(``render=True``) with the depth sensor on (``sensor={"depth": True}``, the default).
+It reads ``query.depth`` and ``query.pose`` (never the grid or the layout), so it needs the env
+to render (``render=True``) with the depth sensor on (``sensor={"depth": True}``, the default).
 
 With ``depth_check`` (the default) the heatmap is also zeroed beyond the free run that the
 depth panorama shows along each heading (:mod:`vlnce_gym.waypoints.clearance`), the same
@@ -13,7 +13,8 @@ the chosen candidate before walking, so a query at the same position as the prev
 the walk along the current yaw was blocked at once (furniture lower than the views' lower edge,
 within about a metre, is invisible in the panorama). Headings within ``bump_width`` bins of each
 such yaw are masked until the agent moves; without this an agent that keeps choosing the blocked
-candidate stays in place for the rest of the episode. It reads only the query's pose (odometry).
+candidate stays in place for the rest of the episode. The memory uses only the query's pose
+(odometry) and is cleared by :meth:`LearnedWaypointPredictor.reset` (the env calls it on reset).
 """
 
 from __future__ import annotations
