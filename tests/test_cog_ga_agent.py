@@ -27,9 +27,9 @@ def test_episode_trace_stats_and_map(env):
     agent = make_agent("cog-ga", FAST)
     rec = run_episode(env, agent, 0)
     trace = rec.pop("_trace")
-    assert rec["llm_calls"] >= rec["steps"] - 1  # one planning call per step (none for the forced STOP)
-    assert rec["llm_calls"] <= 2 * rec["steps"] + 1
     assert len(trace["steps"]) == rec["steps"]
+    # one planning call per step that needed the model; none when the grounded lead was decisive
+    assert rec["llm_calls"] == sum("llm" in s["scores"] for s in trace["steps"]) <= rec["steps"]
     first = trace["steps"][0]
     assert first["prompt"].startswith("Instruction: ") and first["options"][0].startswith("STOP")
     assert first["choice"] == first["action"]
@@ -68,7 +68,8 @@ def test_online_reflection_writes_a_memory_file(tmp_path):
 
 def test_embedded_model_takes_a_step(env, tmp_path):
     obs, info = env.reset(options={"episode_index": 2})
-    agent = make_agent("cog-ga", {"llm": "embedded", "cache": str(tmp_path / "c.sqlite"), "memory": None})
+    agent = make_agent("cog-ga", {"llm": "embedded", "cache": str(tmp_path / "c.sqlite"), "memory": None,
+                                  "weights": {"llm": 50.0}})  # so large the model is always asked
     agent.reset(obs, info)
     a = agent.act(obs)
     assert 0 <= a <= 5 and obs["action_mask"][a] == 1

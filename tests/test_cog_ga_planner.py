@@ -32,7 +32,7 @@ def test_prompt_has_every_part():
 def test_fused_goes_where_the_room_matches():
     p = Planner(make_llm("scripted"), HashEmbedder())
     d = p.decide("Go into the kitchen.", parse_targets("go into the kitchen"), DESCS, "hallway", {})
-    assert d.action == 3 and d.reason == "fused" and d.scores["where"][2] == 1.0
+    assert d.action == 3 and d.reason.startswith("fused") and d.scores["where"][2] == 1.0
 
 
 def test_stop_only_with_evidence_on_the_last_step():
@@ -65,3 +65,23 @@ def test_llm_mode_uses_the_answer_and_counts_unreadable_ones():
     p = Planner(broken, HashEmbedder(), fusion="llm")
     d = p.decide("", parse_targets("go into the kitchen"), DESCS, "hallway", {})
     assert p.fallbacks == 1 and d.reason.startswith("fallback") and d.action == 3
+
+
+def test_skipping_the_llm_call_never_changes_the_decision():
+    rng = np.random.default_rng(0)
+    sub = parse_targets("go into the kitchen")
+    skipped = 0
+    for case in range(40):
+        descs = [_d(i, float(rng.uniform(-3, 3)), str(rng.choice(["kitchen", "bedroom", "hallway"])),
+                    list(rng.choice(["fridge", "bed", "door", "sofa"], 2, replace=False))) for i in range(4)]
+        mem = rng.uniform(-1, 1, 4)
+        fast = Planner(make_llm("scripted"), HashEmbedder())
+        fast.w.llm = 0.5
+        slow = Planner(make_llm("scripted"), HashEmbedder())
+        slow.w.llm = 0.5
+        slow._llm_cannot_change = lambda *a: False  # always ask the model
+        a = fast.decide("", sub, descs, "hallway", {}, memory_values=mem)
+        b = slow.decide("", sub, descs, "hallway", {}, memory_values=mem)
+        assert a.action == b.action
+        skipped += fast.llm.stats.llm_calls == 0
+    assert 0 < skipped < 40  # some decisions needed the model, some did not

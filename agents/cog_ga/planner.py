@@ -124,6 +124,9 @@ class Planner:
         # the embedded 135M model scores options against the short form (step + guidance): the
         # long prompt costs ~6x the time and a model that small does not use the extra context
         llm_prompt = prompt if self.fusion == "llm" or self.llm_prompt == "full" else self.short_prompt(sub)
+        scores = self.fused_scores(sub, descriptions, prompt, revisit, memory_values) if self.fusion == "fused" else {}
+        if self.fusion == "fused" and self._llm_cannot_change(scores, stop_p, len(options)):
+            return self._fused_decision(scores, None, stop_p, why, prompt, options, descriptions, "fused (LLM not needed)")
         choice = self.llm.choose(llm_prompt, options) if self.llm is not None else None
         if self.fusion == "llm" and choice is not None and choice.index >= 0:
             k = choice.index
@@ -131,15 +134,36 @@ class Planner:
                             {"llm": choice.scores}, choice.index)
         if self.fusion == "llm" and self.llm is not None:
             self.fallbacks += 1
-        scores = self.fused_scores(sub, descriptions, prompt, revisit, memory_values)
+        if not scores:
+            scores = self.fused_scores(sub, descriptions, prompt, revisit, memory_values)
         if choice is not None and choice.index >= 0 and self.fusion == "fused":
             scores["llm"] = np.asarray(choice.scores, float)
+        reason = "fused" if self.fusion == "fused" else "fallback: LLM answer unreadable"
+        return self._fused_decision(scores, choice, stop_p, why, prompt, options, descriptions, reason)
+
+    def _total(self, scores: dict, stop_p: float) -> np.ndarray:
         total = sum(getattr(self.w, name, 1.0) * (_z(v) if name == "llm" else v) for name, v in scores.items())
-        total[0] = 10.0 * stop_p if stop_p > 0 else -1e3
+        total = np.array(total, dtype=float)
+        total[0] = 10.0 * stop_p if stop_p > 0 else -1e3  # STOP only on evidence (or the step budget)
+        return total
+
+    def _llm_cannot_change(self, scores: dict, stop_p: float, n_options: int) -> bool:
+        """True when the weighted LLM term cannot flip the choice, so its call can be skipped.
+
+        z-scores of n values span at most sqrt(2n), so the LLM term moves two options apart by at
+        most ``w.llm * sqrt(2n)``; a larger lead (or STOP evidence, which outranks every move)
+        decides alone and the decision is exactly the one the call would have given.
+        """
+        if self.llm is None or self.w.llm <= 0 or stop_p > 0:
+            return True
+        total = np.sort(self._total(scores, stop_p)[1:])
+        return len(total) < 2 or total[-1] - total[-2] > self.w.llm * np.sqrt(2 * n_options)
+
+    def _fused_decision(self, scores, choice, stop_p, why, prompt, options, descriptions, reason) -> Decision:
+        total = self._total(scores, stop_p)
         k = int(np.argmax(total))
         scores["total"] = total
-        reason = why if k == 0 else ("fused" if self.fusion == "fused" else "fallback: LLM answer unreadable")
-        return Decision(0 if k == 0 else descriptions[k - 1].index + 1, reason, prompt, options,
+        return Decision(0 if k == 0 else descriptions[k - 1].index + 1, why if k == 0 else reason, prompt, options,
                         scores, None if choice is None else choice.index)
 
     def fused_scores(self, sub: SubInstruction, descriptions: list[WaypointDescription], prompt: str,
