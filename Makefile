@@ -1,7 +1,7 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 
-.PHONY: setup test demo bench dataset clean
+.PHONY: setup test demo bench dataset waypoints clean
 setup:
 	bash scripts/setup.sh
 
@@ -17,6 +17,11 @@ bench: setup
 
 dataset: setup
 	$(PY) -m scripts.make_dataset --split val_unseen --out data/val_unseen.json.gz
+
+waypoints: setup
+	OMP_NUM_THREADS=1 nice -n 10 $(PY) -m scripts.make_waypoint_data --split train --poses 100 --out runs/waypoint_data/train
+	OMP_NUM_THREADS=1 nice -n 10 $(PY) -m scripts.train_waypoints --data runs/waypoint_data/train --epochs 24 --work runs/waypoint_train --out vlnce_gym/waypoints/checkpoints/learned.pt
+	$(PY) -m scripts.eval_waypoints --predictor learned --split val_unseen --poses 30 --out runs/waypoint_eval/learned.json
 
 clean:
 	rm -rf runs .pytest_cache

@@ -36,14 +36,26 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     return p.parse_args(argv)
 
 
-def table(rows: list[tuple[str, dict]]) -> str:
-    """Markdown: SR / OSR / SPL as in the paper, plus NE, TL, steps and LLM calls per step."""
-    lines = ["| method | episodes | SR | OSR | SPL | NE | TL | steps | LLM calls/step |", "|---|" + "---|" * 8]
-    for name, s in rows:
+def cache_hits_per_step(folder: Path) -> float | None:
+    """Prompt-cache hits per step in a run folder (variants share prompts, so later ones hit more)."""
+    from agents.runner import load_records
+
+    rows = [r for r in load_records(folder / "episodes.jsonl").values() if "error" not in r]
+    if not rows or not all("cache_hits" in r for r in rows):
+        return None
+    return sum(r["cache_hits"] for r in rows) / max(1, sum(r["steps"] for r in rows))
+
+
+def table(rows: list[tuple[str, dict, float | None]]) -> str:
+    """Markdown: SR / OSR / SPL as in the paper, plus NE, TL, steps, LLM calls and cache hits per step."""
+    lines = ["| method | episodes | SR | OSR | SPL | NE | TL | steps | LLM calls/step | cache hits/step |",
+             "|---|" + "---|" * 9]
+    for name, s, hits in rows:
         calls = s.get("llm_calls_per_step")
         lines.append(f"| {name} | {s.get('episodes', 0)} | {100 * s.get('sr', 0):.1f} | {100 * s.get('osr', 0):.1f} | "
                      f"{100 * s.get('spl', 0):.1f} | {s.get('ne', 0):.2f} | {s.get('tl', 0):.2f} | "
-                     f"{s.get('steps', 0):.2f} | {'-' if calls is None else f'{calls:.2f}'} |")
+                     f"{s.get('steps', 0):.2f} | {'-' if calls is None else f'{calls:.2f}'} | "
+                     f"{'-' if hits is None else f'{hits:.2f}'} |")
     return "\n".join(lines)
 
 
@@ -59,10 +71,10 @@ def main(argv: list[str] | None = None) -> int:
     for name, kw in VARIANTS.items():
         folder = out / name.strip("()- ").replace(" ", "_").replace("(", "").replace(")", "")
         rows.append((name, evaluate("cog-ga", folder, args.split, args.episodes, args.workers, env,
-                                    dict(shared, **kw), progress=not args.quiet)))
+                                    dict(shared, **kw), progress=not args.quiet), cache_hits_per_step(folder)))
     if not args.no_random:
         rows.append(("random", evaluate("random", out / "random", args.split, args.episodes, args.workers, env,
-                                        {}, progress=not args.quiet)))
+                                        {}, progress=not args.quiet), None))
     text = table(rows)
     out.mkdir(parents=True, exist_ok=True)
     (out / "ablation.md").write_text(text + "\n")

@@ -87,3 +87,13 @@ def test_embedded_shared_prefix_scores_match_the_plain_batch():
     plain, n1 = llm.option_logprobs("Walk into the kitchen.", options)
     shared, n2 = llm.option_logprobs_shared_prefix("Walk into the kitchen.", options)
     assert n1 == n2 and shared == pytest.approx(plain, abs=2e-3)
+
+
+def test_ablation_script_variants_and_table(tmp_path):
+    from scripts.cog_ga_ablation import VARIANTS, table
+
+    built = {name: make_agent("cog-ga", dict(FAST, **kw)) for name, kw in VARIANTS.items()}
+    assert built["(-) reflection"].memory is None and built["Cog-GA (full)"].memory is not None
+    assert not built["(-) rationalization"].rationalization and not built["(-) cognitive map"].use_map
+    text = table([("Cog-GA (full)", {"episodes": 2, "sr": 0.5, "osr": 1.0, "spl": 0.25, "llm_calls_per_step": 0.4}, 0.1)])
+    assert "| Cog-GA (full) | 2 | 50.0 | 100.0 | 25.0 |" in text and text.rstrip().endswith("| 0.40 | 0.10 |")
