@@ -61,7 +61,7 @@ img{max-width:100%;image-rendering:auto}.strip{display:block;margin:2px 0 8px}
 .instr{font-size:110%;background:#f3f7ff;padding:8px;border-left:4px solid #36c}
 .row{display:flex;gap:14px;align-items:flex-start}.mapcol{flex:0 0 44%}.steps{flex:1;min-width:0}
 .steps div{font-size:85%;color:#444}
-table.trace td,table.trace th{text-align:left;vertical-align:top;font-size:90%}table.trace pre{margin:0}"""
+table.trace td,table.trace th,.agent table td,.agent table th{text-align:left;vertical-align:top;font-size:90%}table.trace pre{margin:0}"""
 
 
 def _page(title: str, body: str) -> str:

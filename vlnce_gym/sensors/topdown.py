@@ -188,13 +188,19 @@ def _legend(width: int, fs: float, cogmap: bool) -> np.ndarray:
         items.append(("cognitive map", COGMAP))
     fs = max(0.35, fs)
     row_h = int(26 * fs / 0.4)
-    bar = np.full((row_h + 8, width, 3), 255, np.uint8)
+    rows: list[list[tuple[int, str, tuple]]] = [[]]
     x = 8
-    for name, col in items:
+    for name, col in items:  # wrap onto as many rows as the width needs
         (tw, _), _ = cv2.getTextSize(name, FONT, fs, 1)
-        if x + tw + 30 > width:
-            break
-        cv2.rectangle(bar, (x, 8), (x + 14, 8 + row_h // 2), col, -1)
-        cv2.putText(bar, name, (x + 18, 8 + row_h // 2), FONT, fs, (30, 30, 30), 1, cv2.LINE_AA)
+        if x + tw + 30 > width and rows[-1]:
+            rows.append([])
+            x = 8
+        rows[-1].append((x, name, col))
         x += tw + 36
+    bar = np.full((len(rows) * (row_h + 4) + 8, width, 3), 255, np.uint8)
+    for r, row in enumerate(rows):
+        y = 8 + r * (row_h + 4)
+        for x, name, col in row:
+            cv2.rectangle(bar, (x, y), (x + 14, y + row_h // 2), col, -1)
+            cv2.putText(bar, name, (x + 18, y + row_h // 2), FONT, fs, (30, 30, 30), 1, cv2.LINE_AA)
     return bar
