@@ -70,3 +70,9 @@ def test_completion_advances():
     while p.advance():
         pass
     assert p.current.is_last and not p.is_complete("bedroom", [], {"bed": 0.5})
+
+
+def test_without_rationalization_exit_steps_name_no_room_to_reach():
+    subs = InstructionProcessor(None, rationalization=False).split(INS)
+    assert subs[0].leave == "living room" and subs[0].where == ""
+    assert InstructionProcessor(None).split(INS)[0].where == "kitchen"

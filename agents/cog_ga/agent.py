@@ -70,7 +70,8 @@ class CogGAAgent(AgentBase):
         rw = (not small) if rationalize_with_llm == "auto" else bool(rationalize_with_llm)
         self.embedder = make_embedder(embedder)
         self.describer = SemanticDescriber()
-        self.processor = InstructionProcessor(self.llm, rationalize_with_llm=rw, split_with_llm=not small)
+        self.processor = InstructionProcessor(self.llm, rationalize_with_llm=rw, split_with_llm=not small,
+                                              rationalization=rationalization)
         unknown = set(weights or {}) - set(PlannerWeights.__dataclass_fields__)
         if unknown:
             raise ValueError(f"unknown planner weight(s) {sorted(unknown)}; valid: {sorted(PlannerWeights.__dataclass_fields__)}")

@@ -123,9 +123,14 @@ class InstructionProcessor:
     """Holds the sub-instructions of one episode and the index of the current one."""
 
     def __init__(self, llm=None, rationalize_with_llm: bool = False, max_steps_per_sub: int = 5,
-                 split_with_llm: bool = True) -> None:
-        """``llm`` splits (when ``split_with_llm``) and rewrites (when ``rationalize_with_llm``)."""
+                 split_with_llm: bool = True, rationalization: bool = True) -> None:
+        """``llm`` splits (when ``split_with_llm``) and rewrites (when ``rationalize_with_llm``).
+
+        ``rationalization=False`` (the ablation) keeps every step as written: "Exit the living
+        room" then names no room to reach, and the text is never rewritten.
+        """
         self.llm = llm
+        self.rationalization = rationalization
         self.split_with_llm = split_with_llm
         self.rationalize_with_llm = rationalize_with_llm
         self.max_steps_per_sub = max_steps_per_sub
@@ -155,7 +160,8 @@ class InstructionProcessor:
             if not sub.where:
                 nxt = next((s for s in self.subs[k + 1:] if s.where), None)
                 prev = next((s for s in reversed(self.subs[:k]) if s.where), None)
-                if sub.leave and nxt is not None:
+                if sub.leave and nxt is not None and self.rationalization:
+                    # rationalization with the whole instruction: "exit X" -> "... the way to Y"
                     sub.where, sub.where_floor = nxt.where, nxt.where_floor
                 elif sub.what and prev is not None and not _STOP.search(sub.text):
                     sub.where, sub.where_floor = prev.where, prev.where_floor
