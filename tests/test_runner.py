@@ -57,7 +57,7 @@ def test_record_has_per_step_story() -> None:
         moved_to_offer += np.linalg.norm(np.subtract(target, r["poses"][t + 1][:2])) < 0.3
     assert moved_to_offer >= 1
     assert set(r["timing"]) == {"render", "candidates", "decision", "env"}
-    assert r["timing"]["candidates"] > 0 and sum(r["timing"].values()) <= r["seconds"] + 1e-6
+    assert r["timing"]["candidates"] > 0 and sum(r["timing"].values()) <= r["seconds"] + 1e-4  # 5-decimal rounding
     json.dumps(r)  # JSON-safe
 
 
