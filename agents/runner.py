@@ -382,19 +382,20 @@ def summarize_records(rows: list[dict], agent: str = "", split: str = "") -> dic
     return summary
 
 
-TABLE_KEYS = ("ne", "tl", "sr", "osr", "spl", "ndtw", "sdtw", "steps", "seconds_per_step")
+TABLE_KEYS = ("ne", "tl", "sr", "osr", "spl", "ndtw", "sdtw", "steps", "llm_calls_per_step", "seconds_per_step")
+_LOWER_KEYS = ("steps", "llm_calls_per_step", "seconds_per_step")
 
 
 def format_table(summaries: list[dict]) -> str:
-    """A Markdown table, one row per agent."""
-    head = "| agent | episodes | " + " | ".join(k.upper() if k not in ("steps", "seconds_per_step")
-                                                else k for k in TABLE_KEYS) + " |"
+    """A Markdown table, one row per agent ('-' where a value does not apply, e.g. LLM calls)."""
+    head = "| agent | episodes | " + " | ".join(k.upper() if k not in _LOWER_KEYS else k for k in TABLE_KEYS) + " |"
     sep = "|" + "---|" * (len(TABLE_KEYS) + 2)
     rows = [head, sep]
     for s in summaries:
         vals = []
         for k in TABLE_KEYS:
             v = s.get(k)
-            vals.append("-" if v is None else (f"{v:.2f}" if k in ("ne", "tl", "steps") else f"{v:.3f}"))
+            vals.append("-" if v is None else (f"{v:.2f}" if k in ("ne", "tl", "steps", "llm_calls_per_step")
+                                               else f"{v:.3f}"))
         rows.append(f"| {s['agent']} | {s.get('episodes', 0)} | " + " | ".join(vals) + " |")
     return "\n".join(rows)

@@ -90,3 +90,13 @@ def test_format_table_has_metric_columns() -> None:
     """The table names every metric."""
     t = format_table([{"agent": "a", "episodes": 1, "ne": 1.0, "sr": 1.0}])
     assert "NE" in t and "SPL" in t and "| a | 1 |" in t
+
+
+def test_format_table_shows_llm_calls_per_step_for_llm_agents() -> None:
+    """LLM agents get their calls per step; other agents a dash."""
+    t = format_table([{"agent": "cog-ga", "episodes": 2, "sr": 0.5, "llm_calls_per_step": 0.42, "seconds_per_step": 1.5},
+                      {"agent": "random", "episodes": 2, "sr": 0.0}])
+    head, _, llm_row, random_row = t.splitlines()
+    cols = [c.strip() for c in head.split("|")]
+    i = cols.index("llm_calls_per_step")
+    assert llm_row.split("|")[i].strip() == "0.42" and random_row.split("|")[i].strip() == "-"
