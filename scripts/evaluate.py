@@ -40,26 +40,19 @@ def main(argv: list[str] | None = None) -> int:
     """Run the evaluation; exit code 0 on success, 2 on bad input."""
     from agents.runner import evaluate, format_table
 
+    from scripts.compare import env_kwargs_from
+
     args = parse_args(argv)
     try:
-        env_kwargs = json.loads(args.env_kwargs)
+        env_kwargs = env_kwargs_from(args)
         agent_kwargs = json.loads(args.agent_kwargs)
-    except json.JSONDecodeError as err:
+    except (json.JSONDecodeError, ValueError) as err:
         print(f"vlnce-eval: --env-kwargs/--agent-kwargs must be JSON objects ({err}).", file=sys.stderr)
         return 2
     if args.llm:
         agent_kwargs["llm"] = args.llm
     if args.checkpoint:
         agent_kwargs["checkpoint"] = args.checkpoint
-    sensor = dict(env_kwargs.pop("sensor", {}))
-    if args.resolution:
-        sensor.update(width=args.resolution, height=args.resolution)
-    if args.shader:
-        sensor["shader"] = args.shader
-    if sensor:
-        env_kwargs["sensor"] = sensor
-    if args.no_render:
-        env_kwargs["render"] = False
     agents = [a.strip() for a in args.agent.split(",") if a.strip()]
     summaries = []
     try:
