@@ -155,6 +155,16 @@ def _init_worker(env_kwargs: dict, agent_spec: str, agent_kwargs: dict, seed: in
         sys.modules["torch"].set_num_threads(1)
 
 
+def _init_pool_worker(*init_args) -> None:
+    """A pool process: like :func:`_init_worker`, and lavapipe rasterises on one thread.
+
+    Mesa's CPU Vulkan driver spreads each render over every core; with one worker per core that
+    oversubscribes the machine (2 workers gave 1.57x of 1 on 2 cores), so each worker keeps one.
+    """
+    os.environ.setdefault("LP_NUM_THREADS", "1")
+    _init_worker(*init_args)
+
+
 def _run_in_worker(index: int) -> dict:
     for attempt in (1, 2):  # one retry, then the error is recorded
         try:
@@ -185,7 +195,7 @@ def _run_processes(todo: list[int], workers: int, init_args: tuple, record) -> N
     pending = list(todo)
     solo: set[int] = set()
     while pending:
-        with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
+        with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_pool_worker,
                                  initargs=init_args) as ex:
             running: dict = {}
             broken = False
