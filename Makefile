@@ -1,7 +1,7 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 
-.PHONY: setup test demo bench dataset waypoints clean
+.PHONY: setup test demo bench dataset waypoints compare clean
 setup:
 	bash scripts/setup.sh
 
@@ -17,6 +17,9 @@ bench: setup
 
 dataset: setup
 	$(PY) -m scripts.make_dataset --split val_unseen --out data/val_unseen.json.gz
+
+compare: setup
+	$(PY) -m scripts.compare --agents random,forward,oracle,cma,cog-ga --llm embedded --split val_unseen --episodes 20 --workers 2 --resolution 64 --out runs/compare
 
 waypoints: setup
 	OMP_NUM_THREADS=1 nice -n 10 $(PY) -m scripts.make_waypoint_data --split train --poses 100 --out runs/waypoint_data/train
