@@ -34,10 +34,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--ray", nargs="?", const=True, default=None, metavar="ADDRESS",
                    help="run on Ray: no address = start a local instance; 'auto' or ray://host:port")
     p.add_argument("--out", required=True, help="output folder (re-running resumes)")
-    p.add_argument("--resolution", type=int, default=None, help="panorama view size in pixels")
-    p.add_argument("--shader", default=None, choices=("auto", "rt", "raster"))
-    p.add_argument("--no-render", action="store_true", help="skip rendering (agents that ignore images)")
-    p.add_argument("--env-kwargs", default="{}", help="JSON EnvConfig overrides")
+    add_env_args(p)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--report-episodes", type=int, default=10,
                    help="episode pages in OUT/report (0 = no report)")
@@ -67,6 +64,14 @@ def agent_kwargs_for(agents: list[str], raw: dict, llm: str | None, checkpoint: 
                 kw.setdefault(key, value)
         out[a] = kw
     return out
+
+
+def add_env_args(p: argparse.ArgumentParser) -> None:
+    """The env options :func:`env_kwargs_from` reads (shared by vlnce-eval and vlnce-compare)."""
+    p.add_argument("--resolution", type=int, default=None, help="panorama view size in pixels")
+    p.add_argument("--shader", default=None, choices=("auto", "rt", "raster"))
+    p.add_argument("--no-render", action="store_true", help="skip rendering (agents that ignore images)")
+    p.add_argument("--env-kwargs", default="{}", help="JSON EnvConfig overrides")
 
 
 def env_kwargs_from(args: argparse.Namespace) -> dict:

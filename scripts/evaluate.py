@@ -14,6 +14,8 @@ from pathlib import Path
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     """Command-line options."""
+    from scripts.compare import add_env_args
+
     p = argparse.ArgumentParser(prog="vlnce-eval", description=__doc__.splitlines()[0])
     p.add_argument("--agent", required=True,
                    help="comma-separated registered names (random, oracle, forward, ...) or import paths")
@@ -27,10 +29,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--episodes", type=int, default=20, help="first N episodes of the split")
     p.add_argument("--workers", type=int, default=1)
     p.add_argument("--out", required=True, help="output folder (re-running resumes)")
-    p.add_argument("--resolution", type=int, default=None, help="panorama view size in pixels")
-    p.add_argument("--shader", default=None, choices=("auto", "rt", "raster"))
-    p.add_argument("--no-render", action="store_true", help="skip rendering (agents that ignore images)")
-    p.add_argument("--env-kwargs", default="{}", help="JSON EnvConfig overrides")
+    add_env_args(p)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p.parse_args(argv)

@@ -27,7 +27,6 @@ from agents.cog_ga.llm import make_llm
 from agents.cog_ga.llm.embedded import cache_root
 from agents.cog_ga.memory import MemoryStream, optimal_distance
 from agents.cog_ga.planner import Planner, PlannerWeights
-from vlnce_gym.scene.objects import CATEGORIES
 
 REFLECTION_MODES = ("frozen", "online", "off")
 
@@ -35,21 +34,6 @@ REFLECTION_MODES = ("frozen", "online", "off")
 def default_memory_path() -> Path:
     """The reflection memory shipped with the package (learned on the train split)."""
     return Path(str(resources.files("agents.cog_ga") / "data" / "memory.json"))
-
-
-def object_depths(obs: dict) -> dict[str, float]:
-    """Nearest depth (m) of every object category visible in any view."""
-    sem, depth = obs["semantic"], obs["depth"][..., 0]
-    out = {}
-    valid = depth > 0
-    for cid in np.unique(sem):
-        name = CATEGORIES[int(cid)] if 0 <= cid < len(CATEGORIES) else "void"
-        if name in ("void", "wall", "floor", "ceiling"):
-            continue
-        m = valid & (sem == cid)
-        if m.sum() >= 4:
-            out[name] = float(np.percentile(depth[m], 5))
-    return out
 
 
 class CogGAAgent(AgentBase):
@@ -116,7 +100,7 @@ class CogGAAgent(AgentBase):
         """One Cog-GA step."""
         descs = self.describer.describe(obs)
         here = self.describer.describe_here(obs)
-        depths = object_depths(obs)
+        depths = here.object_depth
         if self._t > 0:
             self.map.add_place(here.room, here.categories[:6])
             self.map.link_last_move()

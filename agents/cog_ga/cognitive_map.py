@@ -30,6 +30,7 @@ class CognitiveMap:
         self.graph = nx.Graph()
         self.t = -1
         self.pose = np.zeros(3)  # odometry x, y, yaw in the start frame
+        self._pending: tuple | None = None  # (previous place, distance, direction) of the last move
 
     # ------------------------------------------------------------------ building
     def add_place(self, room: str, objects: list[str]) -> tuple:
@@ -63,9 +64,8 @@ class CognitiveMap:
 
     def link_last_move(self) -> None:
         """Join the two latest places with the move's distance and direction."""
-        pending = getattr(self, "_pending", None)
-        if pending is not None and ("place", self.t) in self.graph:
-            prev, dist, direction = pending
+        if self._pending is not None and ("place", self.t) in self.graph:
+            prev, dist, direction = self._pending
             self.graph.add_edge(prev, ("place", self.t), weight=dist, distance=dist, direction=direction)
             self._pending = None
 

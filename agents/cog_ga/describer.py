@@ -52,15 +52,18 @@ _LOG_PRIOR, _CAT_INDEX = _room_prior()
 
 
 def infer_room(objects: list[str], min_evidence: float = 0.6) -> str:
-    """The most likely room type for a set of visible object categories ('unknown' if unclear)."""
-    idx = [_CAT_INDEX[o] for o in set(objects) if o in _CAT_INDEX and o != "door"]
-    if not idx:
+    """The most likely room type for a set of visible object categories ('unknown' if unclear).
+
+    'unknown' when nothing telling is visible or the best room is less than ``1 + min_evidence``
+    times as likely as the runner-up (:func:`room_probabilities`, each category counted once).
+    """
+    if not any(o in _CAT_INDEX and o != "door" for o in objects):
         return "unknown"
-    score = _LOG_PRIOR[:, idx].sum(axis=1)
-    order = np.argsort(score)[::-1]
-    if len(order) > 1 and score[order[0]] - score[order[1]] < np.log(1 + min_evidence):
+    probs = room_probabilities(list(dict.fromkeys(objects)))
+    first, second = sorted(probs.values(), reverse=True)[:2]
+    if first < (1 + min_evidence) * second:
         return "unknown"
-    return ROOM_NAMES[int(order[0])]
+    return max(probs, key=probs.get)
 
 
 def room_probabilities(objects: list[str], weights: list[float] | None = None) -> dict[str, float]:
@@ -137,21 +140,19 @@ class SemanticDescriber:
         s, d, c = sem[j][:, cols], depth[j][:, cols], rgb[j][:, cols].astype(float) / 255.0
         near = (d > 0) & (d < max(self.max_range, distance + 2.0))
         total = float(s.size)
-        found: list[tuple[float, str, float]] = []
+        found: list[tuple[float, str, str]] = []  # (nearest depth, category, colour), nearest first
         for cid in np.unique(s[near]):
             name = CATEGORIES[int(cid)] if 0 <= cid < len(CATEGORIES) else "void"
             if name in _STRUCTURE:
                 continue
             m = near & (s == cid)
-            share = m.sum() / total
-            if share < self.min_pixels:
+            if m.sum() / total < self.min_pixels:
                 continue
-            found.append((float(d[m].min()), name, share))
+            color = nearest_color(c[m].mean(axis=0), COLOR_NAMES) if name != "door" else ""
+            found.append((float(d[m].min()), name, color))
         found.sort()
         desc = WaypointDescription(index, float(heading), float(distance), direction_name(heading))
-        for dist, name, _ in found:
-            m = near & (s == CATEGORIES.index(name))
-            color = nearest_color(c[m].mean(axis=0), COLOR_NAMES) if name != "door" else ""
+        for dist, name, color in found:
             desc.objects.append(f"{color} {name}".strip())
             desc.categories.append(name)
             desc.object_depth[name] = round(dist, 2)
@@ -176,16 +177,29 @@ class SemanticDescriber:
         return out
 
     def describe_here(self, obs: dict, radius: float = 3.0) -> WaypointDescription:
-        """The agent's own surroundings: every view, objects within ``radius`` metres."""
+        """The agent's own surroundings over every view.
+
+        ``categories`` are the objects within ``radius`` metres, most pixels first (they give the
+        room); ``object_depth`` is every visible category's nearest depth (5th percentile, at
+        least 4 pixels), at any range: the planner's STOP and completion checks read it.
+        """
         sem, depth = obs["semantic"], obs["depth"][..., 0]
-        near = (depth > 0) & (depth < radius)
+        valid = depth > 0
+        near = valid & (depth < radius)
         counts: dict[str, float] = {}
-        for cid in np.unique(sem[near]):
+        nearest: dict[str, float] = {}
+        for cid in np.unique(sem):
             name = CATEGORIES[int(cid)] if 0 <= cid < len(CATEGORIES) else "void"
-            if name not in _STRUCTURE:
-                counts[name] = float((near & (sem == cid)).sum())
+            if name in _STRUCTURE:
+                continue
+            here = sem == cid
+            if (near & here).any():
+                counts[name] = float((near & here).sum())
+            m = valid & here
+            if m.sum() >= 4:
+                nearest[name] = float(np.percentile(depth[m], 5))
         cats = sorted(counts, key=counts.get, reverse=True)
-        desc = WaypointDescription(-1, 0.0, 0.0, "Here", list(cats), list(cats))
+        desc = WaypointDescription(-1, 0.0, 0.0, "Here", list(cats), list(cats), nearest)
         desc.room = infer_room(cats)
         return desc
 

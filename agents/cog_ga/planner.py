@@ -124,7 +124,7 @@ class Planner:
         # the embedded 135M model scores options against the short form (step + guidance): the
         # long prompt costs ~6x the time and a model that small does not use the extra context
         llm_prompt = prompt if self.fusion == "llm" or self.llm_prompt == "full" else self.short_prompt(sub)
-        scores = self.fused_scores(sub, descriptions, prompt, revisit, memory_values) if self.fusion == "fused" else {}
+        scores = self.fused_scores(sub, descriptions, revisit, memory_values) if self.fusion == "fused" else {}
         if self.fusion == "fused" and self._llm_cannot_change(scores, stop_p, len(options)):
             return self._fused_decision(scores, None, stop_p, why, prompt, options, descriptions, "fused (LLM not needed)")
         choice = self.llm.choose(llm_prompt, options) if self.llm is not None else None
@@ -135,7 +135,7 @@ class Planner:
         if self.fusion == "llm" and self.llm is not None:
             self.fallbacks += 1
         if not scores:
-            scores = self.fused_scores(sub, descriptions, prompt, revisit, memory_values)
+            scores = self.fused_scores(sub, descriptions, revisit, memory_values)
         if choice is not None and choice.index >= 0 and self.fusion == "fused":
             scores["llm"] = np.asarray(choice.scores, float)
         reason = "fused" if self.fusion == "fused" else "fallback: LLM answer unreadable"
@@ -166,7 +166,7 @@ class Planner:
         return Decision(0 if k == 0 else descriptions[k - 1].index + 1, why if k == 0 else reason, prompt, options,
                         scores, None if choice is None else choice.index)
 
-    def fused_scores(self, sub: SubInstruction, descriptions: list[WaypointDescription], prompt: str,
+    def fused_scores(self, sub: SubInstruction, descriptions: list[WaypointDescription],
                      revisit: np.ndarray | None, memory_values: np.ndarray | None) -> dict[str, np.ndarray]:
         """Grounded evidence per option (index 0 = STOP, which these terms leave at 0)."""
         n = len(descriptions) + 1
