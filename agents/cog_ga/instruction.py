@@ -4,8 +4,9 @@
    keeps the answer only if it is faithful (the instruction's own words, every room and object
    named once, in order: a small model drops, repeats and invents steps) and otherwise splits on
    clause boundaries (counted as ``split_fallbacks``). With the embedded 135M model the split is
-   done by the clause rules alone (``split_with_llm=False``): measured on 4 instructions, all 4 of
-   its splits were unfaithful and each took 2-6 minutes of generation on the loaded 2-core CPU.
+   done by the clause rules alone (``split_with_llm=False``): measured on 4 instructions
+   (``python -m scripts.probe_embedded_llm``), all 4 of its splits were unfaithful, at a median
+   5.6 s of generation each on the quiet 2-core CPU (2-6 minutes while it was loaded).
 2. Each step gets a 'where' target (a room to reach), a 'what' target (an object to find) and,
    for "exit/leave X", the room to leave — read by matching the known room and object words.
 3. :meth:`rationalize` rewrites the current step every step from the scene descriptions and the
