@@ -14,9 +14,12 @@ def main() -> int:
         import numpy as np
         import sapien
 
+        from vlnce_gym.sensors.brdf import give_brdf_table
+
         scene = sapien.Scene([sapien.render.RenderSystem()])
         scene.set_ambient_light([0.5, 0.5, 0.5])
         cam = scene.add_camera("check", 16, 16, np.deg2rad(90), 0.05, 10.0)
+        give_brdf_table(cam)  # this camera uses the raster shader; skip SAPIEN's slow table
         scene.update_render()
         cam.take_picture()
         cam.get_picture("Color")

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from vlnce_gym.sensors.brdf import give_brdf_table
 from vlnce_gym.sensors.device import apply_shader
 
 MAX_DEPTH = 10.0
@@ -41,6 +42,9 @@ class PanoramaRig:
             built.scene.add_camera(f"pano_{j}", width, height, float(fovy), 0.05, 50.0)
             for j in range(num_views)
         ]
+        if self.shader == "raster":  # skips SAPIEN's 5-10 s first-render table on lavapipe
+            for cam in self.cameras:
+                give_brdf_table(cam)
 
     def capture(self, pose: np.ndarray) -> dict[str, np.ndarray]:
         """Render every view from pose (x, y, yaw).
