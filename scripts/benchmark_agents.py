@@ -2,13 +2,16 @@
 
     python scripts/benchmark_agents.py --agents random,forward,oracle --episodes 12 --resolution 224
     python scripts/benchmark_agents.py --agents cog-ga --llm embedded --speedup-agent forward
+    python scripts/benchmark_agents.py --agents forward --episodes 4 --speedup-episodes 60 \
+        --speedup-resolutions 64,128,224 --repeats 3
 
 For each agent, one in-process run (``--workers 1``) over the same episodes gives episodes per
 minute and the time per step split into rendering, candidate prediction, decision (policy or LLM)
 and the rest of the env. Then ``--speedup-agent`` runs the same episodes with 1 and with 2 worker
-processes, back to back in this one invocation, and the speed-up is the ratio of episodes/minute.
-Steady-state figures leave out each process's first episode (which compiles the shaders);
-wall-clock figures include start-up. The output goes to OUT/benchmark.md and OUT/benchmark.json.
+processes, back to back in this one invocation (``--repeats`` pairs per resolution in
+``--speedup-resolutions``), and the speed-up is the ratio of episodes/minute. Steady-state figures
+leave out the time until every process has finished its first episode (process start, imports,
+the first scene and render); wall-clock figures include it. The output goes to OUT/benchmark.md and OUT/benchmark.json.
 """
 
 from __future__ import annotations
@@ -47,7 +50,7 @@ def bench_agent(agent: str, out: Path, args, env_kwargs: dict, kwargs: dict) -> 
     shutil.rmtree(run, ignore_errors=True)
     s = evaluate(agent, run, args.split, args.episodes, 1, env_kwargs, kwargs, progress=not args.quiet)
     recs = [r for r in _records(run) if "error" not in r]
-    warm = recs[1:] or recs  # the first episode compiles shaders
+    warm = recs[1:] or recs  # the first episode includes the process's first render
     steps = max(1, sum(r["steps"] for r in warm))
     split = {k: sum(r["timing"][k] for r in warm) / steps for k in ("render", "candidates", "decision", "env")}
     return {"agent": agent, "episodes": len(recs), "steps_per_episode": s.get("steps", 0.0),
@@ -58,31 +61,44 @@ def bench_agent(agent: str, out: Path, args, env_kwargs: dict, kwargs: dict) -> 
 
 
 def bench_speedup(agent: str, out: Path, args, env_kwargs: dict, kwargs: dict) -> dict:
-    """The same episodes with 1 and 2 worker processes, back to back."""
-    from agents.runner import evaluate
+    """The same episodes with 1 and 2 worker processes, back to back, ``--repeats`` times.
 
+    Repeats alternate workers 1 and 2, so a burst of load from another tenant of the machine
+    hits both; the figures are medians over the repeats (each repeat's own ratio is kept too).
+    """
     import gc
+    import statistics
 
     from agents import runner
+    from agents.runner import evaluate
 
-    res = {"agent": agent, "episodes": args.speedup_episodes}
-    for w in (1, 2):
-        runner._WORKER.clear()  # workers 1 starts cold too (a new env compiles its shaders again)
-        gc.collect()
-        run = out / f"{agent.replace(':', '_')}_speedup_w{w}"
-        shutil.rmtree(run, ignore_errors=True)
-        t = time.perf_counter()
-        evaluate(agent, run, args.split, args.speedup_episodes, w, env_kwargs, kwargs, progress=not args.quiet)
-        wall = time.perf_counter() - t
-        res[f"w{w}_wall_s"] = wall
-        res[f"w{w}_episodes_per_minute_wall"] = 60.0 * args.speedup_episodes / wall
-        res[f"w{w}_episodes_per_minute"] = steady_rate(_records(run), w)
-    res["speedup_wall"] = res["w2_episodes_per_minute_wall"] / res["w1_episodes_per_minute_wall"]
-    res["speedup"] = res["w2_episodes_per_minute"] / res["w1_episodes_per_minute"]
+    width = env_kwargs["sensor"]["width"]
+    tries: list[dict] = []
+    for rep in range(args.repeats):
+        one = {}
+        for w in (1, 2):
+            runner._WORKER.clear()  # workers 1 starts with a new env too
+            gc.collect()
+            run = out / f"{agent.replace(':', '_')}_r{width}_speedup_w{w}_{rep}"
+            shutil.rmtree(run, ignore_errors=True)
+            t = time.perf_counter()
+            evaluate(agent, run, args.split, args.speedup_episodes, w, env_kwargs, kwargs,
+                     progress=not args.quiet)
+            wall = time.perf_counter() - t
+            one[f"w{w}_wall_s"] = wall
+            one[f"w{w}_episodes_per_minute_wall"] = 60.0 * args.speedup_episodes / wall
+            one[f"w{w}_episodes_per_minute"] = steady_rate(_records(run), w)
+        one["speedup_wall"] = one["w2_episodes_per_minute_wall"] / one["w1_episodes_per_minute_wall"]
+        one["speedup"] = one["w2_episodes_per_minute"] / one["w1_episodes_per_minute"]
+        tries.append(one)
+    res = {k: statistics.median(t[k] for t in tries) for k in tries[0]}
+    res.update(agent=agent, episodes=args.speedup_episodes, resolution=width, repeats=len(tries),
+               speedups=[round(t["speedup"], 3) for t in tries],
+               speedups_wall=[round(t["speedup_wall"], 3) for t in tries])
     return res
 
 
-def to_markdown(rows: list[dict], sp: dict | None, header: str) -> str:
+def to_markdown(rows: list[dict], speedups: list[dict], header: str) -> str:
     """The two tables of the benchmark."""
     lines = [header, "", "| agent | episodes | episodes/min | s/step | render | candidates | decision | "
              "env other | steps/episode |", "|---|---|---|---|---|---|---|---|---|"]
@@ -90,13 +106,30 @@ def to_markdown(rows: list[dict], sp: dict | None, header: str) -> str:
         lines.append(f"| {r['agent']} | {r['episodes']} | {r['episodes_per_minute']:.1f} | "
                      f"{r['seconds_per_step']:.3f} | {r['render_s']:.3f} | {r['candidates_s']:.3f} | "
                      f"{r['decision_s']:.4f} | {r['env_s']:.3f} | {r['steps_per_episode']:.2f} |")
-    if sp:
-        lines += ["", "| agent | episodes | workers 1 ep/min | workers 2 ep/min | speed-up | "
-                  "speed-up incl. start-up (wall 1 / 2) |", "|---|---|---|---|---|---|",
-                  f"| {sp['agent']} | {sp['episodes']} | {sp['w1_episodes_per_minute']:.1f} | "
-                  f"{sp['w2_episodes_per_minute']:.1f} | {sp['speedup']:.2f}x | {sp['speedup_wall']:.2f}x "
-                  f"({sp['w1_wall_s']:.0f} s / {sp['w2_wall_s']:.0f} s) |"]
+    if speedups:
+        lines += ["", "| agent | pixels | episodes x repeats | workers 1 ep/min | workers 2 ep/min | "
+                  "speed-up (each repeat) | speed-up incl. start-up (wall 1 / 2) |",
+                  "|---|---|---|---|---|---|---|"]
+        for sp in speedups:
+            each = ", ".join(f"{v:.2f}" for v in sp["speedups"])
+            lines.append(
+                f"| {sp['agent']} | {sp['resolution']} | {sp['episodes']} x {sp['repeats']} | "
+                f"{sp['w1_episodes_per_minute']:.1f} | {sp['w2_episodes_per_minute']:.1f} | "
+                f"{sp['speedup']:.2f}x ({each}) | {sp['speedup_wall']:.2f}x "
+                f"({sp['w1_wall_s']:.0f} s / {sp['w2_wall_s']:.0f} s) |")
+        lines += ["", "Speed-ups are medians over the repeats; steady state leaves out the time until "
+                  "every worker has finished its first episode."]
     return "\n".join(lines)
+
+
+def _resolutions(text: str) -> list[int]:
+    try:
+        values = [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ValueError(f"--speedup-resolutions takes pixel sizes like 64,224, got {text!r}.") from None
+    if not values:
+        raise ValueError("--speedup-resolutions needs at least one pixel size, e.g. 224.")
+    return values
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -114,6 +147,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--shader", default="raster", choices=("auto", "rt", "raster"))
     p.add_argument("--speedup-agent", default="forward", help="'' to skip the workers 1 vs 2 run")
     p.add_argument("--speedup-episodes", type=int, default=24)
+    p.add_argument("--speedup-resolutions", default=None,
+                   help="comma-separated pixel sizes for the workers 1 vs 2 run (default: --resolution)")
+    p.add_argument("--repeats", type=int, default=1, help="workers 1 / 2 pairs per resolution (median)")
     p.add_argument("--out", default="runs/bench_agents")
     p.add_argument("--quiet", action="store_true")
     args = p.parse_args(argv)
@@ -124,18 +160,23 @@ def main(argv: list[str] | None = None) -> int:
     try:
         kwargs = agent_kwargs_for(agents + [args.speedup_agent] if args.speedup_agent else agents,
                                   json.loads(args.agent_kwargs), args.llm, args.checkpoint)
+        if args.repeats < 1:
+            raise ValueError(f"--repeats must be at least 1, got {args.repeats}.")
+        sizes = _resolutions(args.speedup_resolutions or str(args.resolution))
         rows = [bench_agent(a, out, args, env_kwargs, kwargs[a]) for a in agents]
-        sp = bench_speedup(args.speedup_agent, out, args, env_kwargs, kwargs[args.speedup_agent]) \
-            if args.speedup_agent else None
+        speedups = [bench_speedup(args.speedup_agent, out, args,
+                                  {"sensor": {**env_kwargs["sensor"], "width": n, "height": n}},
+                                  kwargs[args.speedup_agent])
+                    for n in sizes] if args.speedup_agent else []
     except (ValueError, TypeError, json.JSONDecodeError) as err:
         print(f"benchmark_agents: {err}", file=sys.stderr)
         return 2
     header = (f"`python scripts/benchmark_agents.py {' '.join(argv if argv is not None else sys.argv[1:])}` "
               f"({args.split}, {args.resolution}x{args.resolution} {args.shader}; seconds per step, "
               "steady state without each process's first episode)")
-    md = to_markdown(rows, sp, header)
+    md = to_markdown(rows, speedups, header)
     (out / "benchmark.md").write_text(md + "\n")
-    (out / "benchmark.json").write_text(json.dumps({"agents": rows, "speedup": sp}, indent=2))
+    (out / "benchmark.json").write_text(json.dumps({"agents": rows, "speedup": speedups}, indent=2))
     print(md)
     return 0
 

@@ -1,15 +1,18 @@
 """Env benchmark: raw renderer views/s vs env steps/s on one house, and reset times.
 
     python scripts/benchmark_env.py --resolution 224 --steps 40
+    LP_NUM_THREADS=1 python scripts/benchmark_env.py --resolution 224   # lavapipe on one thread
 
 Prints medians over repeats and the ratio (env steps/s x views) / (raw views/s): near 1 means
-everything except rendering (waypoints, actuator, bookkeeping) costs little.
+everything except rendering (waypoints, actuator, bookkeeping) costs little; also the first
+reset (process start-up: device, first scene, first render) and later resets.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import time
 
@@ -33,7 +36,9 @@ def main(argv: list[str] | None = None) -> int:
                    sensor={"width": args.resolution, "height": args.resolution, "shader": args.shader})
     raw = env.unwrapped
     houses = len(raw.episodes.spec.house_seeds)
-    env.reset(options={"episode_index": 0})  # compiles shaders, builds house 0
+    t = time.perf_counter()
+    env.reset(options={"episode_index": 0})  # render device, house 0, first render
+    first_reset = time.perf_counter() - t
     rig, pose = raw._rig, raw.pose.copy()
     views = len(rig.cameras)
 
@@ -68,6 +73,9 @@ def main(argv: list[str] | None = None) -> int:
     out = {
         "resolution": args.resolution, "shader": raw._rig.shader, "views_per_panorama": views,
         "shapes_in_house": raw._built.num_shapes,
+        "lavapipe_threads": os.environ.get("LP_NUM_THREADS", "default (one per core)"),
+        "first_reset_s": round(first_reset, 3),
+        "panorama_ms": round(1000 * views / raw_v, 1),
         "raw_views_per_s": round(raw_v, 1), "env_steps_per_s": round(env_s, 2),
         "ratio_env_views_over_raw": round(env_s * views / raw_v, 3),
         "reset_same_house_s": round(statistics.median(same), 3),

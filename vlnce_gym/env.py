@@ -66,8 +66,9 @@ class VLNCEWaypointEnv(gym.Env):
         from vlnce_gym.sensors.panorama import PanoramaRig
 
         s = self.config.sensor
-        # Build the new scene before the old one is released: when the last camera goes away
-        # SAPIEN drops its compiled pipelines, and recompiling costs ~6 s on lavapipe.
+        # Build the new scene before the old one is released, so SAPIEN keeps its shared render
+        # resources (re-creating them cost ~6 s on lavapipe until the rig supplied the BRDF table
+        # SAPIEN used to compute; now a house change costs ~0.5 s either way).
         built = build_scene(house, resolve_shader(s.shader))
         rig = PanoramaRig(built, s.width, s.height, s.num_views, s.hfov, s.camera_height,
                           s.depth, s.semantic, s.shader, s.rt_samples_per_pixel)

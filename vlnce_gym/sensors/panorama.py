@@ -58,9 +58,12 @@ class PanoramaRig:
         for j, cam in enumerate(self.cameras):
             cam.entity.set_pose(self._sapien.Pose([x, y, self.camera_height], _quat_z(yaw + j * step)))
         self.built.scene.update_render()
-        rgb, depth, sem = [], [], []
+        # Submit every view before reading any: the renderer's threads draw the next views while
+        # this thread converts the finished ones (about 15% faster with one lavapipe thread).
         for cam in self.cameras:
             cam.take_picture()
+        rgb, depth, sem = [], [], []
+        for cam in self.cameras:
             color = cam.get_picture("Color")
             rgb.append((np.clip(color[..., :3], 0, 1) * 255 + 0.5).astype(np.uint8))
             if self.want_depth:
