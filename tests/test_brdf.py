@@ -8,7 +8,7 @@ import pytest
 
 import vlnce_gym  # noqa: F401  (registers the env)
 from vlnce_gym.scene.builder import build_scene
-from vlnce_gym.sensors.brdf import brdf_lut
+from vlnce_gym.sensors.brdf import brdf_lut, give_brdf_table
 from vlnce_gym.sensors.panorama import PanoramaRig
 
 
@@ -27,19 +27,58 @@ def test_table_values_follow_the_split_sum_integral():
     assert np.abs(fine - lut).max() < 0.05
 
 
-def test_rig_renders_the_same_pixels_as_sapiens_own_table():
+def _house_scene():
     env = gym.make("VLNCE-Waypoint-v0", split="val_unseen", render=False).unwrapped
     env.reset(options={"episode_index": 0})
-    built = build_scene(env.house, "raster")
-    rig = PanoramaRig(built, 32, 32, num_views=2, shader="raster")
-    plain = built.scene.add_camera("plain", 32, 32, rig.cameras[0].fovy, 0.05, 50.0)  # SAPIEN's table
-    ours = rig.capture(env.pose)
-    plain.entity.set_pose(rig.cameras[0].entity.pose)
+    return env, build_scene(env.house, "raster")
+
+
+def _plain_camera(built, rig, pack: str, table: bool):
+    """A camera beside view 0 of the rig, with the given shader pack and SAPIEN's table or ours."""
+    import sapien
+
+    sapien.render.set_camera_shader_dir(pack)
+    cam = built.scene.add_camera(f"plain_{pack}", rig.cameras[0].width, rig.cameras[0].height,
+                                 rig.cameras[0].fovy, 0.05, 50.0)
+    sapien.render.set_camera_shader_dir(rig.shader_pack)
+    if table:
+        give_brdf_table(cam)
+    cam.entity.set_pose(rig.cameras[0].entity.pose)
     built.scene.update_render()
-    plain.take_picture()
-    color = (np.clip(plain.get_picture("Color")[..., :3], 0, 1) * 255 + 0.5).astype(np.uint8)
+    cam.take_picture()
+    return cam
+
+
+def _color(cam) -> np.ndarray:
+    return (np.clip(cam.get_picture("Color")[..., :3], 0, 1) * 255 + 0.5).astype(np.uint8)
+
+
+def test_rig_renders_the_same_pixels_as_sapiens_own_table():
+    env, built = _house_scene()
+    rig = PanoramaRig(built, 32, 32, num_views=2, shader="raster")
+    ours = rig.capture(env.pose)
+    plain = _plain_camera(built, rig, rig.shader_pack, table=False)  # SAPIEN computes its own
+    color = _color(plain)
     assert color.std() > 0  # a real view of the house, not a blank frame
     np.testing.assert_array_equal(ours["rgb"][0], color)
-    np.testing.assert_allclose(ours["depth"][0, ..., 0],
-                               np.clip(-plain.get_picture("Position")[..., 2], 0, 10.0), atol=1e-6)
+    packed = plain.get_picture("PositionSegmentation")
+    np.testing.assert_allclose(ours["depth"][0, ..., 0], np.clip(-packed[..., 2] / 1000.0, 0, 10.0),
+                               atol=1e-6)
+    env.close()
+
+
+def test_minimal_pack_matches_sapiens_default_pack():
+    """The rig's one-pass raster pack gives the deferred default pack's pixels (depth to 1 mm)."""
+    env, built = _house_scene()
+    rig = PanoramaRig(built, 48, 48, num_views=2, shader="raster")
+    assert rig.shader_pack == "minimal"
+    ours = rig.capture(env.pose)
+    deferred = _plain_camera(built, rig, "default", table=True)
+    color = _color(deferred)
+    differing = np.any(ours["rgb"][0] != color, axis=-1).mean()
+    assert differing < 0.005, f"{differing:.4f} of the pixels differ"
+    depth = np.clip(-deferred.get_picture("Position")[..., 2], 0, 10.0)
+    assert np.abs(ours["depth"][0, ..., 0] - depth).max() <= 0.0011
+    ids = deferred.get_picture("Segmentation")[..., 1].astype(np.int64)
+    np.testing.assert_array_equal(ours["semantic"][0], built.semantic_lut[ids])
     env.close()

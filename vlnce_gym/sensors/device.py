@@ -5,6 +5,10 @@ from __future__ import annotations
 import functools
 
 SHADERS = ("auto", "rt", "raster")
+# SAPIEN's "minimal" pack: one forward pass; the same colour pixels as its deferred "default"
+# pack for these scenes (no shadows, no environment map) at ~2/3 of the cost, with depth and
+# segmentation packed into one int32 picture (millimetres; tests/test_brdf.py compares them).
+RASTER_PACK = "minimal"
 
 INSTALL_HINT = (
     "SAPIEN found no Vulkan rendering device. On a CPU-only Debian 12 machine install Mesa's "
@@ -64,5 +68,5 @@ def apply_shader(shader: str, rt_samples_per_pixel: int = 4) -> str:
         # OIDN denoising needs CUDA; on a CPU device keep the raw (noisier) image.
         sapien.render.set_ray_tracing_denoiser("oidn" if has_cuda_render_device() else "none")
     else:
-        sapien.render.set_camera_shader_dir("default")
+        sapien.render.set_camera_shader_dir(RASTER_PACK)
     return name

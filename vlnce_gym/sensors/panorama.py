@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from vlnce_gym.sensors.brdf import give_brdf_table
-from vlnce_gym.sensors.device import apply_shader
+from vlnce_gym.sensors.device import RASTER_PACK, apply_shader
 
 MAX_DEPTH = 10.0
 
@@ -35,6 +35,7 @@ class PanoramaRig:
         self.want_depth = depth
         self.want_semantic = semantic
         self.shader = apply_shader(shader, rt_samples_per_pixel)
+        self.shader_pack = RASTER_PACK if self.shader == "raster" else "rt"
         # Square pixels: the vertical field of view follows from the horizontal one.
         fovx = np.deg2rad(hfov_deg)
         fovy = 2 * np.arctan(np.tan(fovx / 2) * height / width)
@@ -59,20 +60,27 @@ class PanoramaRig:
             cam.entity.set_pose(self._sapien.Pose([x, y, self.camera_height], _quat_z(yaw + j * step)))
         self.built.scene.update_render()
         # Submit every view before reading any: the renderer's threads draw the next views while
-        # this thread converts the finished ones (about 15% faster with one lavapipe thread).
+        # this thread converts the finished ones.
         for cam in self.cameras:
             cam.take_picture()
         rgb, depth, sem = [], [], []
         for cam in self.cameras:
             color = cam.get_picture("Color")
             rgb.append((np.clip(color[..., :3], 0, 1) * 255 + 0.5).astype(np.uint8))
+            if not (self.want_depth or self.want_semantic):
+                continue
+            if self.shader == "raster":  # one int32 picture: camera-space xyz in mm, entity id
+                packed = cam.get_picture("PositionSegmentation")
+                z, ids = packed[..., 2] / 1000.0, packed[..., 3]
+            else:
+                z = cam.get_picture("Position")[..., 2] if self.want_depth else None
+                ids = cam.get_picture("Segmentation")[..., 1] if self.want_semantic else None
             if self.want_depth:
-                pos = cam.get_picture("Position")
-                d = -pos[..., 2]
+                d = -z
                 d = np.where((d > 0) & (d < MAX_DEPTH), d, np.where(d >= MAX_DEPTH, MAX_DEPTH, 0.0))
                 depth.append(d.astype(np.float32)[..., None])
             if self.want_semantic:
-                ids = cam.get_picture("Segmentation")[..., 1].astype(np.int64)
+                ids = ids.astype(np.int64)
                 lut = self.built.semantic_lut
                 sem.append(np.where(ids < len(lut), lut[np.minimum(ids, len(lut) - 1)], 0).astype(np.int32))
         out = {"rgb": np.stack(rgb)}
