@@ -43,7 +43,8 @@ class CogGAAgent(AgentBase):
                  memory_out: str | None = None, rationalization: bool = True, cognitive_map: bool = True,
                  fusion: str = "auto", rationalize_with_llm: str | bool = "auto", cache: str | None = "default",
                  embedder: str = "minilm", weights: dict | None = None, stop_distance: float = 1.8,
-                 max_steps: int = 15, trace: bool = True, llm_prompt: str = "short", llm_options: dict | None = None, seed: int = 0) -> None:
+                 max_steps: int = 15, trace: bool = True, llm_prompt: str = "short", llm_options: dict | None = None,
+                 colors: str = "rendered", seed: int = 0) -> None:
         """Build the agent; every option is a plain JSON value so ``--agent-kwargs`` can set it."""
         if reflection not in REFLECTION_MODES:
             raise ValueError(f"reflection must be one of {REFLECTION_MODES}, got {reflection!r}.")
@@ -53,7 +54,7 @@ class CogGAAgent(AgentBase):
         self.fusion = ("fused" if small else "llm") if fusion == "auto" else fusion
         rw = (not small) if rationalize_with_llm == "auto" else bool(rationalize_with_llm)
         self.embedder = make_embedder(embedder)
-        self.describer = SemanticDescriber()
+        self.describer = SemanticDescriber(colors=colors)
         self.processor = InstructionProcessor(self.llm, rationalize_with_llm=rw, split_with_llm=not small,
                                               rationalization=rationalization)
         unknown = set(weights or {}) - set(PlannerWeights.__dataclass_fields__)

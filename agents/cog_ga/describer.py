@@ -12,8 +12,11 @@ LLM about the RGB view instead, for RGB-only use.
 from __future__ import annotations
 
 import base64
+import functools
 import io
+import json
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -23,6 +26,28 @@ from vlnce_gym.scene.objects import CATEGORIES, COLOR_NAMES, ROOM_FURNITURE
 DIRECTIONS = ("Front", "Left Front", "Left", "Left Rear", "Behind", "Right Rear", "Right", "Right Front")
 _STRUCTURE = {"void", "wall", "floor", "ceiling"}
 ROOM_NAMES = tuple(ROOM_FURNITURE)
+RENDERED_COLORS = Path(__file__).parent / "data" / "rendered_colors.json"
+
+
+@functools.lru_cache(maxsize=4)
+def color_palettes(which: str = "rendered") -> tuple[dict, dict]:
+    """(floor palette, object palette): word -> sRGB in [0, 1].
+
+    "material" is what the scene asks the renderer to draw; "rendered" (the default) is the mean
+    colour the raster renderer actually draws for each word under the houses' lights, fitted on
+    the train split by ``python -m scripts.color_naming --fit`` (floor naming 33% -> 100%,
+    furniture 29% -> 78% on val_unseen); any other value is a path to such a file.
+    """
+    if which == "material":
+        return dict(FLOOR_COLORS), dict(COLOR_NAMES)
+    path = RENDERED_COLORS if which == "rendered" else Path(which)
+    try:
+        data = json.loads(path.read_text())
+        return ({w: tuple(v) for w, v in data["floor"].items()},
+                {w: tuple(v) for w, v in data["object"].items()})
+    except (OSError, KeyError, ValueError, AttributeError) as err:
+        raise ValueError(f"cannot read a colour palette from {path} ({err}); pass colors='material', "
+                         "'rendered' or a file written by `python -m scripts.color_naming --fit`.") from None
 
 
 def direction_name(heading: float) -> str:
@@ -117,8 +142,10 @@ class SemanticDescriber:
     """Describes candidates from the semantic + depth + RGB views (no privileged labels)."""
 
     def __init__(self, hfov_deg: float = 90.0, window_deg: float = 40.0, max_range: float = 6.0,
-                 min_pixels: float = 0.004) -> None:
-        """Angular window around each candidate, depth range, and the smallest object share kept."""
+                 min_pixels: float = 0.004, colors: str = "rendered") -> None:
+        """Angular window around each candidate, depth range, the smallest object share kept, and
+        the colour palettes (see :func:`color_palettes`)."""
+        self.floor_palette, self.object_palette = color_palettes(colors)
         self.hfov = np.deg2rad(hfov_deg)
         self.window = np.deg2rad(window_deg)
         self.max_range = max_range
@@ -148,7 +175,7 @@ class SemanticDescriber:
             m = near & (s == cid)
             if m.sum() / total < self.min_pixels:
                 continue
-            color = nearest_color(c[m].mean(axis=0), COLOR_NAMES) if name != "door" else ""
+            color = nearest_color(c[m].mean(axis=0), self.object_palette) if name != "door" else ""
             found.append((float(d[m].min()), name, color))
         found.sort()
         desc = WaypointDescription(index, float(heading), float(distance), direction_name(heading))
@@ -162,7 +189,7 @@ class SemanticDescriber:
         desc.room_probs = room_probabilities([n for n, _ in close], [w for _, w in close])
         floor = near & (s == CATEGORIES.index("floor")) & (np.abs(d - distance) < 1.5)
         if floor.sum() > 20:
-            desc.floor_color = nearest_color(c[floor].mean(axis=0), FLOOR_COLORS)
+            desc.floor_color = nearest_color(c[floor].mean(axis=0), self.floor_palette)
         return desc
 
     def describe(self, obs: dict) -> list[WaypointDescription]:
