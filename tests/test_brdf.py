@@ -37,10 +37,11 @@ def _plain_camera(built, rig, pack: str, table: bool):
     """A camera beside view 0 of the rig, with the given shader pack and SAPIEN's table or ours."""
     import sapien
 
+    before = sapien.render.get_camera_shader_dir()
     sapien.render.set_camera_shader_dir(pack)
     cam = built.scene.add_camera(f"plain_{pack}", rig.cameras[0].width, rig.cameras[0].height,
                                  rig.cameras[0].fovy, 0.05, 50.0)
-    sapien.render.set_camera_shader_dir(rig.shader_pack)
+    sapien.render.set_camera_shader_dir(before)
     if table:
         give_brdf_table(cam)
     cam.entity.set_pose(rig.cameras[0].entity.pose)

@@ -25,3 +25,16 @@ def test_ray_traced_views_see_what_the_raster_views_see():
     assert np.median(np.abs(a["depth"] - b["depth"])[hit] / a["depth"][hit]) < 0.05
     assert (a["semantic"] == b["semantic"]).mean() > 0.9
     env.close()
+
+
+def test_rig_leaves_sapiens_camera_shader_setting_as_it_found_it():
+    import sapien
+
+    env = gym.make("VLNCE-Waypoint-v0", split="val_unseen", render=False).unwrapped
+    env.reset(options={"episode_index": 0})
+    before = sapien.render.get_camera_shader_dir()
+    rig = PanoramaRig(build_scene(env.house, "raster"), 16, 16, num_views=1, shader="raster")
+    assert sapien.render.get_camera_shader_dir() == before
+    out = rig.capture(env.pose)  # reads the one-pass pack's packed picture: fails on another pack
+    assert out["depth"].max() > 0 and "PositionSegmentation" in rig.cameras[0].get_picture_names()
+    env.close()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 
 SHADERS = ("auto", "rt", "raster")
@@ -54,6 +55,20 @@ def resolve_shader(shader: str) -> str:
     if shader == "auto":
         return "rt" if has_cuda_render_device() else "raster"
     return shader
+
+
+@contextlib.contextmanager
+def camera_shader(shader: str, rt_samples_per_pixel: int = 4):
+    """Cameras created inside use the resolved shader (yielded); SAPIEN's process-wide camera
+    shader directory is put back afterwards, so a user's own cameras keep SAPIEN's default.
+    The ray tracer's sample, depth and denoiser settings stay set (SAPIEN keeps them globally)."""
+    import sapien
+
+    before = sapien.render.get_camera_shader_dir()
+    try:
+        yield apply_shader(shader, rt_samples_per_pixel)
+    finally:
+        sapien.render.set_camera_shader_dir(before)
 
 
 def apply_shader(shader: str, rt_samples_per_pixel: int = 4) -> str:

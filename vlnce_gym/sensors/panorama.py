@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from vlnce_gym.sensors.brdf import give_brdf_table
-from vlnce_gym.sensors.device import RASTER_PACK, apply_shader
+from vlnce_gym.sensors.device import RASTER_PACK, camera_shader
 
 MAX_DEPTH = 10.0
 
@@ -34,15 +34,16 @@ class PanoramaRig:
         self.camera_height = camera_height
         self.want_depth = depth
         self.want_semantic = semantic
-        self.shader = apply_shader(shader, rt_samples_per_pixel)
-        self.shader_pack = RASTER_PACK if self.shader == "raster" else "rt"
         # Square pixels: the vertical field of view follows from the horizontal one.
         fovx = np.deg2rad(hfov_deg)
         fovy = 2 * np.arctan(np.tan(fovx / 2) * height / width)
-        self.cameras = [
-            built.scene.add_camera(f"pano_{j}", width, height, float(fovy), 0.05, 50.0)
-            for j in range(num_views)
-        ]
+        with camera_shader(shader, rt_samples_per_pixel) as resolved:
+            self.shader = resolved
+            self.cameras = [
+                built.scene.add_camera(f"pano_{j}", width, height, float(fovy), 0.05, 50.0)
+                for j in range(num_views)
+            ]
+        self.shader_pack = RASTER_PACK if self.shader == "raster" else "rt"
         if self.shader == "raster":  # skips SAPIEN's 5-10 s first-render table on lavapipe
             for cam in self.cameras:
                 give_brdf_table(cam)
