@@ -12,8 +12,17 @@ class RandomAgent(AgentBase):
 
     def __init__(self, seed: int = 0, stop_probability: float | None = None) -> None:
         """``stop_probability`` fixes the chance of STOP; None = uniform over valid actions."""
+        self.seed = seed
         self.rng = np.random.default_rng(seed)
         self.stop_probability = stop_probability
+        self._episodes = 0
+
+    def reset(self, obs: dict, info: dict) -> None:
+        """Draw this episode's choices from (seed, episode index): the same actions for an episode
+        whichever worker runs it and in whatever order (resumes and ``--workers N`` included)."""
+        index = info.get("episode_index", self._episodes)
+        self._episodes += 1
+        self.rng = np.random.default_rng([self.seed, int(index)])
 
     def act(self, obs: dict) -> int:
         """Pick a valid action at random."""

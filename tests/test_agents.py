@@ -24,6 +24,21 @@ def test_random_agent_only_picks_valid_actions() -> None:
     assert picks == {0, 1, 3}
 
 
+def test_random_agent_acts_the_same_in_an_episode_whatever_ran_before() -> None:
+    """Choices come from (seed, episode index), so workers and resumes do not change them."""
+    mask = _obs([1, 1, 1, 1, 1, 1])
+
+    def actions(agent, index):
+        agent.reset({}, {"episode_index": index})
+        return [agent.act(mask) for _ in range(12)]
+
+    one, other = RandomAgent(seed=5), RandomAgent(seed=5)
+    first = [actions(one, i) for i in (0, 1, 2)]
+    assert [actions(other, i) for i in (2, 0, 1)] == [first[2], first[0], first[1]]
+    assert first[0] != first[1]  # episodes differ from one another
+    assert actions(RandomAgent(seed=6), 0) != first[0]
+
+
 def test_forward_agent_picks_straightest_then_stops() -> None:
     """Forward takes the smallest |heading| and stops after max_moves."""
     cands = np.array([[1.0, 2, 1], [-0.2, 2, 1], [0.1, 2, 0]], np.float32)
