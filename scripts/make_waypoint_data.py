@@ -28,24 +28,21 @@ from vlnce_gym.waypoints.model import downsample_depth
 from vlnce_gym.waypoints.oracle import OracleWaypointPredictor
 from vlnce_gym.waypoints.targets import MAX_PEAKS, free_runs, ground_truth_peaks, sample_poses
 
-# The previous house's scene stays alive while the next is built: SAPIEN drops its compiled
-# pipelines when the last camera goes away, and recompiling costs ~10 s on lavapipe.
+# The previous house's rig (and its scene) stays alive while the next is built, so SAPIEN keeps
+# its shared render resources (re-creating them cost ~10 s on lavapipe until the rig supplied
+# the BRDF table SAPIEN used to compute).
 _ALIVE: list = []
 
 
 def make_shard(seed: int, n: int, render_px: int, size: int, salt: int) -> dict[str, np.ndarray]:
     """Render and label ``n`` poses in house ``seed``."""
-    from vlnce_gym.scene.builder import build_scene
-    from vlnce_gym.sensors.panorama import PanoramaRig
+    from vlnce_gym.sensors.panorama import depth_rig
 
     house = generate_house(seed)
     rng = np.random.default_rng([seed, salt])
     poses = sample_poses(house, n, rng)
-    built = build_scene(house, "raster")
-    rig = PanoramaRig(
-        built, render_px, render_px, 12, 90.0, 1.25, depth=True, semantic=False, shader="raster"
-    )
-    _ALIVE[:] = [(built, rig)]
+    rig = depth_rig(house, render_px)
+    _ALIVE[:] = [rig]
     grid, oracle = house.grid(0.18), OracleWaypointPredictor()
     depth = np.zeros((n, 12, size, size), dtype=np.float16)
     runs = np.zeros((n, 120), dtype=np.float32)

@@ -90,3 +90,12 @@ class PanoramaRig:
         if self.want_semantic:
             out["semantic"] = np.stack(sem)
         return out
+
+
+def depth_rig(house, resolution: int) -> PanoramaRig:
+    """A new raster scene of ``house`` with the default 12-view, 90-degree rig rendering depth only
+    (the waypoint predictors' input). The rig keeps its scene alive (``rig.built``)."""
+    from vlnce_gym.scene.builder import build_scene
+
+    return PanoramaRig(build_scene(house, "raster"), resolution, resolution, 12, 90.0, 1.25,
+                       depth=True, semantic=False, shader="raster")

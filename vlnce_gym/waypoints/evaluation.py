@@ -96,28 +96,16 @@ def evaluate_waypoints(
         The figures of :func:`summarize`.
     """
     from vlnce_gym.episodes.splits import get_split
-    from vlnce_gym.scene.builder import build_scene
     from vlnce_gym.scene.house import generate_house
-    from vlnce_gym.sensors.panorama import PanoramaRig
+    from vlnce_gym.sensors.panorama import depth_rig
 
     seeds = tuple(seeds) if seeds else get_split(split).house_seeds
     seeds = seeds[:houses] if houses else seeds
-    oracle, rows, times, alive = OracleWaypointPredictor(), [], [], None
+    oracle, rows, times = OracleWaypointPredictor(), [], []
     for seed in tqdm(seeds, desc=f"waypoints ({split})", disable=not progress):
         house = generate_house(seed)
-        built = build_scene(house, "raster")
-        rig = PanoramaRig(
-            built,
-            resolution,
-            resolution,
-            12,
-            90.0,
-            1.25,
-            depth=True,
-            semantic=False,
-            shader="raster",
-        )
-        alive = (built, rig)  # the previous scene is released only now (keeps compiled shaders)
+        # reassigned only once the next rig exists, so SAPIEN's shared render resources survive
+        rig = depth_rig(house, resolution)
         grid = house.grid(0.18)
         for pose in sample_poses(house, poses_per_house, np.random.default_rng([seed, salt])):
             q = WaypointQuery(pose, grid, house.layout, rig.capture(pose)["depth"])
@@ -125,7 +113,6 @@ def evaluate_waypoints(
             pred = predictor.predict(q, k)
             times.append(1000 * (time.perf_counter() - t0))
             rows.append(pose_metrics(pred, oracle.predict(q, k), pose, grid))
-    del alive
     return summarize(rows, times)
 
 
@@ -143,15 +130,11 @@ def benchmark_predictor(
     called before each (untimed), as at an episode start, so memory does not pile up.
     """
     from vlnce_gym.episodes.splits import get_split
-    from vlnce_gym.scene.builder import build_scene
     from vlnce_gym.scene.house import generate_house
-    from vlnce_gym.sensors.panorama import PanoramaRig
+    from vlnce_gym.sensors.panorama import depth_rig
 
     house = generate_house(get_split(split).house_seeds[0])
-    built = build_scene(house, "raster")
-    rig = PanoramaRig(
-        built, resolution, resolution, 12, 90.0, 1.25, depth=True, semantic=False, shader="raster"
-    )
+    rig = depth_rig(house, resolution)
     pose = sample_poses(house, 1, np.random.default_rng(0))[0]
     q = WaypointQuery(pose, house.grid(0.18), house.layout, rig.capture(pose)["depth"])
     for _ in range(5):
