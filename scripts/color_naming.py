@@ -56,10 +56,12 @@ def labelled_regions(house, obs: dict, pose: np.ndarray, hfov_deg: float = 90.0,
         hit = depth > 0
         groups: dict[tuple, list] = defaultdict(list)
         ys, xs = np.nonzero(hit & (sem == floor_id))
-        for y, x in zip(ys, xs):
-            room = house.layout.room_at(*xy[y, x])
-            if room is not None:
-                groups[("floor", room.room_id, room.floor_color)].append(rgb[y, x])
+        px, py = xy[ys, xs, 0], xy[ys, xs, 1]
+        free = np.ones(len(ys), dtype=bool)
+        for room in house.layout.rooms:  # the first room holding a point, as layout.room_at
+            inside = free & (room.x0 <= px) & (px <= room.x1) & (room.y0 <= py) & (py <= room.y1)
+            free &= ~inside
+            groups[("floor", room.room_id, room.floor_color)] += list(rgb[ys[inside], xs[inside]])
         for cid in np.unique(sem[hit]):
             name = CATEGORIES[int(cid)] if 0 <= cid < len(CATEGORIES) else ""
             if name not in by_cat or name == "door":
