@@ -56,7 +56,7 @@ def collect(args) -> int:
     done = set()
     if out.exists():
         done = {json.loads(line)["episode_index"] for line in out.read_text().splitlines() if line.strip()}
-    env = gym.make("VLNCE-Waypoint-v0", split=args.split, sensor={"width": args.resolution, "height": args.resolution})
+    env = gym.make("VLNCE-Waypoint-v0", split=args.split, resolution=args.resolution, teacher=True)
     agent = CogGAAgent(llm="embedded" if args.policy == "model" else "scripted", planner="model",
                        adapter=args.adapter if args.policy == "model" else None, cache=None, trace=False)
     rng = np.random.default_rng(args.seed)
@@ -108,21 +108,32 @@ def collect(args) -> int:
 
 
 # ---------------------------------------------------------------------------------- training
-def render(row: dict, rng: np.random.Generator | None = None, dropout: float = 0.0) -> tuple[str, list[str]]:
-    """(prompt, options) of a collected step; sections dropped at random with ``dropout``."""
+def render(row: dict, rng: np.random.Generator | None = None, dropout: float = 0.0,
+           shuffle: float = 0.0) -> tuple[str, list[str], int]:
+    """(prompt, options, teacher option) of a collected step, as the agent renders it.
+
+    With ``rng``: each section is dropped with probability ``dropout`` (so the ablated prompts
+    stay in distribution; the raw sub-instruction replaces the rationalized one with
+    ``dropout / 2``), and with probability ``shuffle`` the candidate lines are put in a random
+    order (STOP stays option 0), so the answer has to come from what the lines say, not where.
+    """
     from agents.cog_ga import prompts
 
     def keep(value):
         return None if value is None or (rng is not None and rng.random() < dropout) else value
 
     history, observations = keep(row["history"]), keep(row["observations"])
-    options = row["options"]
+    options, teacher = list(row["options"]), int(row["teacher"])
     if history is None and observations is None and row["history"] is not None:  # (-) cognitive map
         options = [o.replace(prompts.PLANNER_VISITED, "") for o in options]
+    if rng is not None and len(options) > 2 and rng.random() < shuffle:
+        order = [0] + [int(i) + 1 for i in rng.permutation(len(options) - 1)]
+        options = [options[i] for i in order]
+        teacher = order.index(teacher)
     sub = row["sub_raw"] if rng is not None and rng.random() < dropout / 2 else row["sub_text"]
     prompt = prompts.planner_prompt(row["instruction"], sub, row["guidance"], row["step"], row["steps"],
                                     row["is_last"], row["here"], history, observations, keep(row["memories"]))
-    return prompt, options
+    return prompt, options, teacher
 
 
 def _backend():
@@ -133,8 +144,105 @@ def _backend():
     return HFBackend(name="train", model=model, tokenizer=tok, choice_mode="index")
 
 
+def _llama(model):
+    """The transformers causal LM under a peft wrapper (or the model itself)."""
+    return model.get_base_model() if hasattr(model, "get_base_model") else model
+
+
+def _run_layers(model, h, layers):
+    """Run decoder ``layers`` on hidden states ``h`` (1, T, D) with causal attention."""
+    import torch
+
+    lm = _llama(model)
+    pos = torch.arange(h.shape[1])[None]
+    rope = lm.model.rotary_emb(h, pos)
+    for layer in layers:
+        h = layer(h, position_embeddings=rope, attention_mask=None, position_ids=pos)
+        h = h[0] if isinstance(h, tuple) else h
+    return h
+
+
+def lower_states(model, ids: list[int], top: int):
+    """Hidden states entering the top ``top`` decoder layers (T, D), float16: the frozen part of
+    the network, run once per example and cached."""
+    import torch
+
+    lm = _llama(model)
+    with torch.inference_mode():
+        h = lm.model.embed_tokens(torch.tensor([ids]))
+        h = _run_layers(model, h, lm.model.layers[:len(lm.model.layers) - top])
+    return h[0].to(torch.float16)
+
+
+def top_logits(model, states, answers: list[int], top: int):
+    """Logits of the option numbers at the answer position, from cached ``lower_states``."""
+    lm = _llama(model)
+    h = _run_layers(model, states[None].float(), lm.model.layers[len(lm.model.layers) - top:])
+    return lm.lm_head(lm.model.norm(h[:, -1]))[0, answers].float()
+
+
+def _cache_meta(args, n_layers_top: int) -> dict:
+    return {"top": n_layers_top, "seed": args.seed, "dropout": args.section_dropout, "shuffle": args.shuffle,
+            "views": args.views, "data": [str(p) for p in args.data]}
+
+
+def build_cache(args, backend, rows: list[dict], cache_dir: Path) -> list[dict]:
+    """Lower-layer states of every (row, view), in chunks of CHUNK rows; resumable and incremental
+    (rows appended to the data files later are added, finished chunks are kept)."""
+    import torch
+    from safetensors.torch import load_file, save_file
+
+    cache_dir.mkdir(parents=True, exist_ok=True)
+    meta_path, meta = cache_dir / "meta.json", _cache_meta(args, args.layers)
+    if meta_path.exists() and json.loads(meta_path.read_text()) != meta:
+        raise SystemExit(f"train_planner: the cache in {cache_dir} was built with other settings "
+                         f"({meta_path.read_text().strip()}); pass another --work or delete that folder.")
+    meta_path.write_text(json.dumps(meta))
+    examples, t0 = [], time.time()
+    n_chunks = (len(rows) + CHUNK - 1) // CHUNK
+    for c in range(n_chunks):
+        part = rows[c * CHUNK:(c + 1) * CHUNK]
+        path = cache_dir / f"chunk_{c:05d}_{len(part)}.safetensors"
+        if not path.exists():
+            tensors = {}
+            for j, row in enumerate(part):
+                for v in range(args.views):
+                    rng = np.random.default_rng([args.seed, c * CHUNK + j, v])
+                    prompt, options, teacher = render(row, rng, args.section_dropout, args.shuffle)
+                    ids, answers = backend.index_inputs(prompt, options)
+                    tensors[f"{j}_{v}_h"] = lower_states(backend.model, ids, args.layers)
+                    tensors[f"{j}_{v}_a"] = torch.tensor(answers + [teacher])
+            for stale in cache_dir.glob(f"chunk_{c:05d}_*.safetensors"):
+                stale.unlink()
+            save_file(tensors, str(path.with_suffix(".partial")))
+            path.with_suffix(".partial").rename(path)
+            print(f"cached {min(len(rows), (c + 1) * CHUNK)}/{len(rows)} rows x {args.views} views, "
+                  f"{time.time() - t0:.0f} s", flush=True)
+        tensors = load_file(str(path))
+        for j, row in enumerate(part):
+            for v in range(args.views):
+                a = tensors[f"{j}_{v}_a"].tolist()
+                examples.append({"h": tensors[f"{j}_{v}_h"], "answers": a[:-1], "teacher": a[-1],
+                                 "episode_index": row["episode_index"], "view": v})
+    return examples
+
+
+CHUNK = 100
+
+
+def _accuracy(model, examples: list[dict], top: int) -> float:
+    import torch
+
+    if not examples:
+        return float("nan")
+    with torch.inference_mode():
+        right = sum(int(int(top_logits(model, e["h"], e["answers"], top).argmax()) == e["teacher"]) for e in examples)
+    return right / len(examples)
+
+
 def train(args) -> int:
-    """LoRA on the top layers, cross-entropy of the teacher's option number; resumable."""
+    """LoRA on the top ``--layers`` layers over cached lower-layer states; cross-entropy of the
+    teacher's option number at the answer position; resumable."""
     import torch
     from peft import LoraConfig, PeftModel, get_peft_model
 
@@ -149,6 +257,12 @@ def train(args) -> int:
     backend = _backend()
     base = backend.model
     n_layers = base.config.num_hidden_layers
+    if not 1 <= args.layers <= n_layers:
+        print(f"train_planner: --layers must be 1-{n_layers}, got {args.layers}.", file=sys.stderr)
+        return 2
+    examples = build_cache(args, backend, rows, work / "cache")
+    held = [e for e in examples if e["episode_index"] >= args.holdout_from and e["view"] == 0]
+    examples = [e for e in examples if e["episode_index"] < args.holdout_from]
     adapter_dir, state_path = work / "adapter", work / "state.pt"
     if (adapter_dir / "adapter_model.safetensors").exists():
         model = PeftModel.from_pretrained(base, str(adapter_dir), is_trainable=True)
@@ -159,48 +273,60 @@ def train(args) -> int:
                          target_modules=["q_proj", "k_proj", "v_proj", "o_proj", "gate_proj", "up_proj", "down_proj"],
                          layers_to_transform=list(range(n_layers - args.layers, n_layers)))
         model = get_peft_model(base, cfg)
-    backend.model = model
     params = [p for p in model.parameters() if p.requires_grad]
     opt = torch.optim.AdamW(params, lr=args.lr, weight_decay=0.0)
-    state = {"seen": 0, "tokens": 0, "seconds": 0.0, "losses": []}
+    state = {"seen": 0, "tokens": 0, "seconds": 0.0, "losses": [], "heldout": []}
     if state_path.exists():
-        saved = torch.load(state_path, weights_only=True)
-        opt.load_state_dict(saved["optimizer"])
+        opt.load_state_dict(torch.load(state_path, weights_only=True)["optimizer"])
         state = json.loads((work / "progress.json").read_text())
-    total = args.epochs * len(rows)
-    order = np.concatenate([np.random.default_rng([args.seed, e]).permutation(len(rows)) for e in range(args.epochs)])
+    total = args.epochs * len(examples)
+    order = np.concatenate([np.random.default_rng([args.seed, e]).permutation(len(examples))
+                            for e in range(args.epochs)])
+    steps_total = max(1, total // args.accumulate)
+
+    def lr_at(step: int) -> float:  # linear warm-up, then linear decay to 10%
+        warm = max(1, steps_total // 20)
+        return args.lr * (step / warm if step < warm else 1.0 - 0.9 * (step - warm) / max(1, steps_total - warm))
+
     model.train()
-    t0, acc, right, n_batch = time.time(), 0, 0, 0
+    t0, acc, right = time.time(), 0, 0
     while state["seen"] < total:
-        i = int(order[state["seen"]])
-        prompt, options = render(rows[i], np.random.default_rng([args.seed, state["seen"]]), args.section_dropout)
-        ids, answers = backend.index_inputs(prompt, options)
-        logits = model(input_ids=torch.tensor([ids]), logits_to_keep=1).logits[0, -1, answers].float()
-        loss = torch.nn.functional.cross_entropy(logits[None], torch.tensor([rows[i]["teacher"]])) / args.accumulate
+        e = examples[int(order[state["seen"]])]
+        logits = top_logits(model, e["h"], e["answers"], args.layers)
+        loss = torch.nn.functional.cross_entropy(logits[None], torch.tensor([e["teacher"]])) / args.accumulate
         loss.backward()
         acc += 1
-        right += int(int(logits.argmax()) == rows[i]["teacher"])
+        right += int(int(logits.argmax()) == e["teacher"])
         state["seen"] += 1
-        state["tokens"] += len(ids)
+        state["tokens"] += int(e["h"].shape[0])
         state["losses"].append(round(float(loss.detach()) * args.accumulate, 4))
         if acc == args.accumulate or state["seen"] == total:
+            for g in opt.param_groups:
+                g["lr"] = lr_at(state["seen"] // args.accumulate)
             torch.nn.utils.clip_grad_norm_(params, 1.0)
             opt.step()
             opt.zero_grad()
             acc = 0
-            n_batch += 1
         if state["seen"] % args.save_every == 0 or state["seen"] == total:
+            model.eval()
+            held_acc = _accuracy(model, held, args.layers)
+            model.train()
             state["seconds"] += time.time() - t0
             t0 = time.time()
+            state["heldout"].append([state["seen"], round(held_acc, 4)])
             model.save_pretrained(str(adapter_dir))
             torch.save({"optimizer": opt.state_dict()}, state_path)
-            (work / "progress.json").write_text(json.dumps(state))
+            tmp = work / "progress.json.partial"
+            tmp.write_text(json.dumps(state))
+            tmp.replace(work / "progress.json")
             recent = state["losses"][-args.save_every:]
             print(f"seen {state['seen']}/{total} examples, {state['tokens']} tokens, {state['seconds']:.0f} s, "
-                  f"loss {np.mean(recent):.3f}, train acc (last chunk) {right / max(1, len(recent)):.2f}", flush=True)
+                  f"loss {np.mean(recent):.3f}, train acc {right / max(1, len(recent)):.2f}, "
+                  f"held-out acc {held_acc:.3f} ({len(held)} rows)", flush=True)
             right = 0
-    print(json.dumps({"examples": len(rows), "epochs": args.epochs, "seen": state["seen"],
-                      "tokens": state["tokens"], "seconds": round(state["seconds"], 1), "adapter": str(adapter_dir)}))
+    print(json.dumps({"examples": len(examples), "heldout_rows": len(held), "epochs": args.epochs,
+                      "seen": state["seen"], "tokens": state["tokens"], "seconds": round(state["seconds"], 1),
+                      "adapter": str(adapter_dir)}))
     return 0
 
 
@@ -212,8 +338,8 @@ def evaluate_rows(args) -> int:
     backend = make_embedded(adapter=args.adapter, choice_mode="index")
     right, t0 = 0, time.time()
     for r in rows[: args.limit]:
-        prompt, options = render(r)
-        right += int(backend.choose(prompt, options).index == r["teacher"])
+        prompt, options, teacher = render(r)
+        right += int(backend.choose(prompt, options).index == teacher)
     n = min(len(rows), args.limit)
     print(json.dumps({"rows": n, "teacher_agreement": round(right / max(1, n), 3),
                       "seconds_per_row": round((time.time() - t0) / max(1, n), 3)}))
@@ -262,11 +388,15 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--work", required=True)
     t.add_argument("--epochs", type=int, default=2)
     t.add_argument("--init", default=None, help="start from this adapter folder (when --work has none)")
-    t.add_argument("--layers", type=int, default=8, help="adapt the top N decoder layers")
+    t.add_argument("--layers", type=int, default=4, help="adapt the top N decoder layers (the rest is cached)")
     t.add_argument("--rank", type=int, default=16)
     t.add_argument("--lr", type=float, default=3e-4)
     t.add_argument("--accumulate", type=int, default=8)
     t.add_argument("--section-dropout", type=float, default=0.15)
+    t.add_argument("--shuffle", type=float, default=0.5, help="probability of shuffling the candidate lines")
+    t.add_argument("--views", type=int, default=1, help="renders (dropout/shuffle draws) cached per row")
+    t.add_argument("--holdout-from", type=int, default=10**9,
+                   help="rows of train episodes with this index or above are held out (accuracy at each save)")
     t.add_argument("--save-every", type=int, default=50)
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--threads", type=int, default=1, help="torch threads (1 on a shared CPU)")

@@ -20,15 +20,54 @@ ROW = {"episode_index": 0, "t": 0, "instruction": "Walk into the kitchen and sto
 
 
 def test_render_matches_the_agent_prompt_and_drops_sections():
-    prompt, options = train_planner.render(ROW)
-    assert prompt == prompts.planner_prompt(ROW["instruction"], ROW["sub_text"], ROW["guidance"], 1, 2, False,
+    prompt, options, teacher = train_planner.render(ROW)
+    assert teacher == 1 and prompt == prompts.planner_prompt(ROW["instruction"], ROW["sub_text"], ROW["guidance"], 1, 2, False,
                                             ROW["here"], ROW["history"], ROW["observations"], ROW["memories"])
     assert options == ROW["options"]
     import numpy as np
 
-    dropped, opts = train_planner.render(ROW, np.random.default_rng(0), dropout=1.0)
+    dropped, opts, _ = train_planner.render(ROW, np.random.default_rng(0), dropout=1.0)
     assert "History" not in dropped and "Experience" not in dropped and "Seen before" not in dropped
     assert ROW["sub_raw"] in dropped and not any("(visited)" in o for o in opts)
+
+
+def test_shuffle_moves_the_teacher_with_its_line():
+    import numpy as np
+
+    row = dict(ROW, options=ROW["options"] + ["In Rear, See sink, Is bathroom"])
+    seen = set()
+    for seed in range(20):
+        _, opts, teacher = train_planner.render(row, np.random.default_rng(seed), shuffle=1.0)
+        assert opts[0] == "STOP" and sorted(opts) == sorted(row["options"])
+        assert opts[teacher] == row["options"][row["teacher"]]
+        seen.add(teacher)
+    assert len(seen) > 1
+
+
+def test_cached_top_layers_give_the_full_models_answer_logits():
+    """Training runs only the top layers over cached lower-layer states: same logits as the model."""
+    import torch
+
+    backend = train_planner._backend()
+    prompt, options, _ = train_planner.render(ROW)
+    ids, answers = backend.index_inputs(prompt, options)
+    with torch.inference_mode():
+        full = backend.model(input_ids=torch.tensor([ids])).logits[0, -1, answers]
+        for top in (1, 4):
+            states = train_planner.lower_states(backend.model, ids, top)
+            assert states.shape == (len(ids), backend.model.config.hidden_size)
+            assert torch.allclose(train_planner.top_logits(backend.model, states, answers, top), full, atol=0.02)
+
+
+def test_collect_labels_train_steps_with_the_teacher(tmp_path):
+    out = tmp_path / "rows.jsonl"
+    args = ["collect", "--episodes", "1", "--beta", "1", "--resolution", "32", "--out", str(out), "--quiet"]
+    assert train_planner.main(args) == 0
+    rows = [json.loads(line) for line in out.read_text().splitlines()]
+    assert rows and all(0 <= r["teacher"] < len(r["options"]) and r["options"][0] == "STOP" for r in rows)
+    assert rows[-1]["teacher"] == 0 and all(r["teacher"] > 0 for r in rows[:-1])  # the teacher drove: STOP last
+    assert train_planner.main(args) == 0
+    assert len(out.read_text().splitlines()) == len(rows)  # resumed: the episode is not collected twice
 
 
 def test_collect_refuses_validation_splits(capsys):
@@ -66,7 +105,7 @@ def test_shipped_adapter_loads_offline_and_changes_the_model():
     assert tuned.name.startswith("embedded+planner_adapter@") and tuned.name.endswith(":index")
     name = next(n for n, _ in tuned.model.named_parameters() if "layers.29.self_attn.q_proj" in n)
     assert not torch.equal(dict(tuned.model.named_parameters())[name], dict(base.model.named_parameters())[name])
-    prompt, options = train_planner.render(ROW)
+    prompt, options, _ = train_planner.render(ROW)
     c = tuned.choose(prompt, options)
     assert 0 <= c.index < 3 and len(c.scores) == 3
     assert sum(torch.tensor(c.scores).exp()) == pytest.approx(1.0, abs=1e-4)

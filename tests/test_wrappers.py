@@ -28,16 +28,17 @@ def _run(env: gym.Env, seed: int = 2) -> list[tuple[bool, bool, dict]]:
 
 @pytest.mark.parametrize("how", ["env budget", "max_episode_steps", "outer TimeLimit"])
 def test_metrics_at_every_episode_end(how: str) -> None:
-    """info['vln'] comes with the last step, and only then, whatever cuts the episode."""
+    """info['vln'] comes with the last step whatever cuts the episode (a bare outer TimeLimit
+    included), scoring the path so far at every step."""
     if how == "env budget":
         env = gym.make(vlnce_gym.ENV_ID, render=False, max_steps=3)
     elif how == "max_episode_steps":
         env = gym.make(vlnce_gym.ENV_ID, render=False, max_episode_steps=3)
     else:
-        env = VLNMetrics(TimeLimit(gym.make(vlnce_gym.ENV_ID, render=False), 3))
+        env = TimeLimit(gym.make(vlnce_gym.ENV_ID, render=False), 3)
     steps = _run(env)
     assert len(steps) == 3 and steps[-1][1] and not steps[-1][0]
-    assert all("vln" not in info for _, _, info in steps[:-1])
+    assert [info["vln"]["steps"] for _, _, info in steps] == [1, 2, 3]
     vln = steps[-1][2]["vln"]
     assert set(vln) == METRIC_KEYS and vln["steps"] == 3 and vln["sr"] == 0.0
     assert steps[-1][2]["is_success"] is False

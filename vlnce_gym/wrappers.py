@@ -58,15 +58,13 @@ class PackageWrapper(gym.utils.RecordConstructorArgs):
 
 
 class VLNMetrics(gym.Wrapper, PackageWrapper):
-    """Writes ``info["vln"]`` (ne, tl, sr, osr, spl, ndtw, sdtw, steps, collisions) at episode end.
+    """Writes ``info["vln"]`` (ne, tl, sr, osr, spl, ndtw, sdtw, steps, collisions) at every step.
 
-    Also sets ``info["is_success"]`` (read by SB3's success-rate logging). Every agent is scored
-    by this one wrapper, from the trajectory the env recorded.
-
-    ``gym.make`` applies it outside its ``TimeLimit`` (a registered additional wrapper), so an
-    episode cut by ``max_episode_steps`` is scored too. A ``TimeLimit`` of your own goes inside a
-    second ``VLNMetrics``: ``VLNMetrics(TimeLimit(gym.make(...), 20))``; an inner ``VLNMetrics``
-    that already scored the step is left alone.
+    ``info["vln"]`` is the path so far scored as if the episode ended at that step (as habitat's
+    measures update every step; ~1 ms), so whatever ends an episode (STOP, the env's budget,
+    ``max_episode_steps`` or a ``TimeLimit`` of your own on top) its last info carries the
+    episode's metrics, and ``info["is_success"]`` (SB3's success-rate logging reads it there). Every agent is scored by this one wrapper, from the trajectory the env
+    recorded; a second ``VLNMetrics`` over a first leaves its figures alone.
     """
 
     def __init__(self, env: gym.Env, success_distance: float | None = None) -> None:
@@ -75,14 +73,13 @@ class VLNMetrics(gym.Wrapper, PackageWrapper):
         self.success_distance = success_distance or env.unwrapped.config.success_distance
 
     def step(self, action):
-        """Step; on the last step add the metrics."""
+        """Step; add the metrics of the path so far."""
         obs, reward, terminated, truncated, info = self.env.step(action)
-        if (terminated or truncated) and "vln" not in info:
+        if "vln" not in info:
             record = self.env.unwrapped.episode_record()
-            vln = episode_metrics(**{k: v for k, v in record.items() if k in _METRIC_INPUTS},
-                                  radius=self.success_distance)
-            info["vln"] = vln
-            info["is_success"] = bool(vln["sr"] > 0.5)
+            info["vln"] = episode_metrics(**{k: v for k, v in record.items() if k in _METRIC_INPUTS},
+                                          radius=self.success_distance)
+        info["is_success"] = bool(info["vln"]["sr"] > 0.5)
         return obs, reward, terminated, truncated, info
 
 
