@@ -10,7 +10,8 @@ Both write OUT/<agent>/episodes.jsonl (one JSON line per episode, resumable), OU
 OUT/table.html, OUT/summary.json and, with ``--report-episodes N``, OUT/report/index.html.
 
 Exit codes: 0 every episode finished; 1 an episode failed (``--allow-failures`` turns this into
-0) or the run could not go on (the cause in one line); 2 bad options.
+0) or the run could not go on (the cause in one line); 2 bad options; 130 interrupted (Ctrl-C:
+the finished episodes are on disk and the same command resumes).
 """
 
 from __future__ import annotations
@@ -221,6 +222,10 @@ def main(argv: list[str] | None = None, prog: str = "vlnce-compare") -> int:
     except (RunFolderBusy, WorkerStartupError, RunAborted) as err:
         print(f"{prog}: {' '.join(str(err).split())}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted; every finished episode is saved in {out}, and the same command "
+              "resumes from there.", file=sys.stderr)
+        return 130
     command = f"{prog} " + " ".join(argv if argv is not None else sys.argv[1:])
     print(write_tables(out, summaries, command, {a: run_dir(out, a) for a in agents}))
     if args.report_episodes > 0:

@@ -328,6 +328,36 @@ def test_killed_parent_leaves_no_workers(tmp_path) -> None:
     assert not [p for p in children if _alive(p)]
 
 
+def test_ctrl_c_ends_a_pooled_run_at_once_and_it_resumes(tmp_path) -> None:
+    """SIGINT to the process group (a terminal's Ctrl-C) of a --workers 2 run: exit 130 within
+    seconds with one line, no worker left, every saved line whole, and the rerun completes."""
+    cmd = [sys.executable, "-m", "scripts.evaluate", "--agent", "forward", "--episodes", "12", "--workers", "2",
+           "--no-render", "--quiet", "--out", str(tmp_path)]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    lines = tmp_path / "forward" / "episodes.jsonl"
+    deadline = time.time() + 90
+    while time.time() < deadline and (not lines.exists() or len(lines.read_text().splitlines()) < 2):
+        time.sleep(0.05)
+    children = _children(proc.pid)
+    t0 = time.time()
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130 and time.time() - t0 < 10
+    assert err.strip().splitlines()[-1].startswith("vlnce-eval: interrupted; every finished episode is saved")
+    assert "Traceback" not in err
+    deadline = time.time() + 10
+    while time.time() < deadline and any(_alive(p) for p in children):
+        time.sleep(0.1)
+    assert not [p for p in children if _alive(p)]
+    saved = [json.loads(line) for line in lines.read_text().splitlines()]
+    assert 2 <= len(saved) < 12
+    r = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=240)
+    assert r.returncode == 0
+    indices = [json.loads(line)["episode_index"] for line in lines.read_text().splitlines()]
+    assert sorted(indices) == list(range(12))
+
+
 def _children(pid: int) -> list[int]:
     out = subprocess.run(["ps", "-o", "pid=", "--ppid", str(pid)], capture_output=True, text=True).stdout
     return [int(x) for x in out.split()]

@@ -108,7 +108,12 @@ def die_with_parent(parent_pid: int) -> None:
 
 
 def process_main(conn, spec: WorkerSpec, parent_pid: int) -> None:
-    """A pool worker: ("ready",) or ("startup_error", line, trace), then index -> ("record", r)."""
+    """A pool worker: ("ready",) or ("startup_error", line, trace), then index -> ("record", r).
+
+    Ctrl-C reaches the whole process group; the parent alone handles it (and ends its workers),
+    so a worker ignores SIGINT instead of printing a traceback of its own.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     die_with_parent(parent_pid)
     try:
         worker = EpisodeWorker(spec)
