@@ -181,39 +181,35 @@ def top_logits(model, states, answers: list[int], top: int):
     return lm.lm_head(lm.model.norm(h[:, -1]))[0, answers].float()
 
 
-def _cache_meta(args, n_layers_top: int) -> dict:
-    return {"top": n_layers_top, "seed": args.seed, "dropout": args.section_dropout, "shuffle": args.shuffle,
-            "views": args.views, "data": [str(p) for p in args.data]}
+def _chunk_key(args, part: list[dict]) -> str:
+    """A chunk's file name: a hash of its rows and of every setting that changes its states."""
+    import hashlib
+
+    settings = {"top": args.layers, "seed": args.seed, "dropout": args.section_dropout, "shuffle": args.shuffle,
+                "views": args.views}
+    return hashlib.sha1(json.dumps([settings, part], sort_keys=True).encode()).hexdigest()[:16]
 
 
 def build_cache(args, backend, rows: list[dict], cache_dir: Path) -> list[dict]:
-    """Lower-layer states of every (row, view), in chunks of CHUNK rows; resumable and incremental
-    (rows appended to the data files later are added, finished chunks are kept)."""
+    """Lower-layer states of every (row, view), in chunks of CHUNK rows named by a hash of their
+    rows and settings: resumable, and rows added, removed or reordered later only cost their chunk."""
     import torch
     from safetensors.torch import load_file, save_file
 
     cache_dir.mkdir(parents=True, exist_ok=True)
-    meta_path, meta = cache_dir / "meta.json", _cache_meta(args, args.layers)
-    if meta_path.exists() and json.loads(meta_path.read_text()) != meta:
-        raise SystemExit(f"train_planner: the cache in {cache_dir} was built with other settings "
-                         f"({meta_path.read_text().strip()}); pass another --work or delete that folder.")
-    meta_path.write_text(json.dumps(meta))
     examples, t0 = [], time.time()
-    n_chunks = (len(rows) + CHUNK - 1) // CHUNK
-    for c in range(n_chunks):
+    for c in range((len(rows) + CHUNK - 1) // CHUNK):
         part = rows[c * CHUNK:(c + 1) * CHUNK]
-        path = cache_dir / f"chunk_{c:05d}_{len(part)}.safetensors"
+        path = cache_dir / f"{_chunk_key(args, part)}.safetensors"
         if not path.exists():
             tensors = {}
             for j, row in enumerate(part):
                 for v in range(args.views):
-                    rng = np.random.default_rng([args.seed, c * CHUNK + j, v])
+                    rng = np.random.default_rng([args.seed, row["episode_index"], row["t"], v])
                     prompt, options, teacher = render(row, rng, args.section_dropout, args.shuffle)
                     ids, answers = backend.index_inputs(prompt, options)
                     tensors[f"{j}_{v}_h"] = lower_states(backend.model, ids, args.layers)
                     tensors[f"{j}_{v}_a"] = torch.tensor(answers + [teacher])
-            for stale in cache_dir.glob(f"chunk_{c:05d}_*.safetensors"):
-                stale.unlink()
             save_file(tensors, str(path.with_suffix(".partial")))
             path.with_suffix(".partial").rename(path)
             print(f"cached {min(len(rows), (c + 1) * CHUNK)}/{len(rows)} rows x {args.views} views, "
