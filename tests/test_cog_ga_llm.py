@@ -2,14 +2,10 @@
 
 from __future__ import annotations
 
-import json
-import threading
-from http.server import BaseHTTPRequestHandler, HTTPServer
-
 import pytest
 
 from agents.cog_ga.llm import PromptCache, make_llm
-from agents.cog_ga.llm.parsing import parse_index
+from agents.cog_ga.llm.parsing import parse_choice, parse_index
 
 
 def test_parse_index_json_then_regex_then_none():
@@ -18,6 +14,19 @@ def test_parse_index_json_then_regex_then_none():
     assert parse_index('{"index": 9} or 1', 4) == 1  # out of range JSON, regex finds 1
     assert parse_index("no idea", 4) is None
     assert parse_index("I will STOP here", 4, stop_index=0) == 0
+
+
+def test_parse_choice_reads_an_options_own_text_after_json_and_numbers():
+    options = ["STOP", "In Left, See sofa, Is living room", "In Left, See sofa, Is living room", "In Right, See bed"]
+    assert parse_choice('{"index": 3}', options) == 3 and parse_choice("option 2: In Right", options) == 2
+    assert parse_choice("STOP.", options) == 0 and parse_choice("i would stop", options) == 0
+    assert parse_choice("Go: in right, see bed", options) == 3  # whole words, any case
+    assert parse_choice("In Left, See sofa, Is living room", options) == 1  # identical texts: the first
+    assert parse_choice("In Left, See sofa, Is living room. STOP", options) == 1  # the longest text wins
+    two = ["STOP", "In Right, See bed", "In Left, See sofa"]
+    assert parse_choice("In Right, See bed or In Left, See sofa", two) is None  # two texts: ambiguous
+    assert parse_choice("unstoppable", options) is None and parse_choice("", options) is None
+    assert parse_choice("blah", ["STOP", "a"]) is None  # 'a' inside a word is no answer
 
 
 def test_scripted_counts_calls_and_tokens():
@@ -53,46 +62,16 @@ def test_bad_specs_and_messages_say_what_to_do():
         make_llm("hf:/nonexistent/model")
 
 
-class _Fake(BaseHTTPRequestHandler):
-    answers: list[str] = []
-    seen: list[dict] = []
-
-    def do_POST(self):  # noqa: N802 - http.server API
-        body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
-        _Fake.seen.append(body)
-        text = _Fake.answers.pop(0) if _Fake.answers else "?"
-        out = {"id": "x", "object": "chat.completion", "created": 0, "model": body["model"],
-               "choices": [{"index": 0, "finish_reason": "stop",
-                            "message": {"role": "assistant", "content": text}}],
-               "usage": {"prompt_tokens": 11, "completion_tokens": 3, "total_tokens": 14}}
-        data = json.dumps(out).encode()
-        self.send_response(200)
-        self.send_header("Content-Type", "application/json")
-        self.send_header("Content-Length", str(len(data)))
-        self.end_headers()
-        self.wfile.write(data)
-
-    def log_message(self, *args):
-        pass
-
-
-@pytest.fixture()
-def fake_server():
-    server = HTTPServer(("127.0.0.1", 0), _Fake)
-    threading.Thread(target=server.serve_forever, daemon=True).start()
-    yield f"http://127.0.0.1:{server.server_port}/v1"
-    server.shutdown()
-
-
-def test_openai_backend_real_sdk_path(fake_server):
-    _Fake.answers = ["1. Exit the bedroom.\n2. Stop by the bed.", "blah", '{"index": 2}', "x", "y", "z"]
-    llm = make_llm(f"openai:tiny@{fake_server}", max_retries=0)
+def test_openai_backend_real_sdk_path(fake_openai):
+    fake_openai.prompt_tokens = 11
+    fake_openai.answers = ["1. Exit the bedroom.\n2. Stop by the bed.", "blah", '{"index": 2}', "x", "y", "z"]
+    llm = make_llm(f"openai:tiny@{fake_openai.url}", max_retries=0)
     assert llm.complete([{"role": "user", "content": "split"}]).text.startswith("1. Exit")
     c = llm.choose("where?", ["STOP", "kitchen", "bedroom"])  # 'blah' unreadable, retried, then 2
     assert c.index == 2 and llm.stats.llm_calls == 2 and llm.stats.prompt_tokens == 11 * 3
     bad = llm.choose("again?", ["STOP", "kitchen"])  # three unreadable answers: counted failure
     assert bad.index == -1 and llm.stats.parse_failures == 1
-    assert _Fake.seen[1]["model"] == "tiny" and "JSON" in _Fake.seen[1]["messages"][0]["content"]
+    assert fake_openai.seen[1]["model"] == "tiny" and "JSON" in fake_openai.seen[1]["messages"][0]["content"]
 
 
 def test_openai_without_key_or_server_explains(monkeypatch):

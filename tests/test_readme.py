@@ -2,19 +2,16 @@
 
 Each snippet runs in a fresh process in a temporary folder (its ``runs/`` lands there). Console
 commands named in pyproject's ``[project.scripts]`` run their entry point with this interpreter.
-The OpenAI-compatible server snippets run against a loopback stand-in whose URL replaces the
-README's ``http://127.0.0.1:8000/v1``.
+The OpenAI-compatible server snippets run against a loopback stand-in (conftest's
+``fake_openai``) whose URL replaces the README's ``http://127.0.0.1:8000/v1``.
 """
 
 from __future__ import annotations
 
-import json
 import os
 import re
 import subprocess
 import sys
-import threading
-from http.server import BaseHTTPRequestHandler, HTTPServer
 from pathlib import Path
 
 import pytest
@@ -92,51 +89,19 @@ def test_sb3_snippet(tmp_path) -> None:
     assert (tmp_path / "runs" / "maskable_ppo.zip").stat().st_size > 10_000
 
 
-class _FakeServer(BaseHTTPRequestHandler):
-    """Chat completions that always answer option 1 in JSON; records the requests."""
-
-    seen: list[dict] = []
-
-    def do_POST(self):  # noqa: N802 - http.server API
-        body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
-        _FakeServer.seen.append(body)
-        out = {"id": "x", "object": "chat.completion", "created": 0, "model": body["model"],
-               "choices": [{"index": 0, "finish_reason": "stop",
-                            "message": {"role": "assistant", "content": '{"index": 1}'}}],
-               "usage": {"prompt_tokens": 7, "completion_tokens": 3, "total_tokens": 10}}
-        data = json.dumps(out).encode()
-        self.send_response(200)
-        self.send_header("Content-Type", "application/json")
-        self.send_header("Content-Length", str(len(data)))
-        self.end_headers()
-        self.wfile.write(data)
-
-    def log_message(self, *args):
-        pass
-
-
-@pytest.fixture()
-def fake_server():
-    """A loopback OpenAI-compatible server on a free port; yields its base URL."""
-    server = HTTPServer(("127.0.0.1", 0), _FakeServer)
-    threading.Thread(target=server.serve_forever, daemon=True).start()
-    _FakeServer.seen = []
-    yield f"http://127.0.0.1:{server.server_port}/v1"
-    server.shutdown()
-
-
 @pytest.mark.render
 @pytest.mark.slow
 @pytest.mark.timeout(600)
-def test_openai_server_snippets(tmp_path, fake_server) -> None:
+def test_openai_server_snippets(tmp_path, fake_openai) -> None:
     """vlnce-eval with cog-ga and the make_llm snippet reach the server through the real SDK."""
+    fake_openai.default = '{"index": 1}'  # every answer: option 1 in JSON
     (bash_lang, bash_code), (py_lang, py_code) = snippets()["OpenAI-compatible servers"]
     assert README_URL in bash_code and README_URL in py_code
-    run_snippet(bash_lang, bash_code.replace(README_URL, fake_server), tmp_path)
+    run_snippet(bash_lang, bash_code.replace(README_URL, fake_openai.url), tmp_path)
     episodes = (tmp_path / "runs" / "served" / "cog-ga" / "episodes.jsonl").read_text().splitlines()
     assert len(episodes) == 2
-    assert _FakeServer.seen and all(r["model"] == "qwen2.5-7b" for r in _FakeServer.seen)
-    calls = len(_FakeServer.seen)
-    out = run_snippet(py_lang, py_code.replace(README_URL, fake_server), tmp_path).split("\n")
+    assert fake_openai.seen and all(r["model"] == "qwen2.5-7b" for r in fake_openai.seen)
+    calls = len(fake_openai.seen)
+    out = run_snippet(py_lang, py_code.replace(README_URL, fake_openai.url), tmp_path).split("\n")
     assert out[0] == '{"index": 1}' and out[1] == "1 2 14"
-    assert len(_FakeServer.seen) == calls + 2
+    assert len(fake_openai.seen) == calls + 2

@@ -4,12 +4,14 @@
 ``OPENAI_BASE_URL`` and the key from the environment variable named by ``api_key_env``
 (``OPENAI_API_KEY`` by default; local servers accept any key).
 
-``choose`` asks for ``{"index": n}``. It sends a JSON schema (``response_format`` json_schema with
-the index bounded to the options) and asks for ``logprobs``; a server that rejects either (HTTP
+``choose`` asks for ``{"index": N}`` (with no example number: SmolLM2-135M copied an example
+``{"index": 0}``, i.e. STOP). It sends a JSON schema (``response_format`` json_schema with the
+index bounded to the options) and asks for ``logprobs``; a server that rejects either (HTTP
 400/422) is asked again without it and not offered it again; a server that ignores them (e.g.
-``transformers serve``) is read from its text: :func:`parse_index` (JSON, then regex), re-asked a
-bounded number of times, then index -1 with ``stats.parse_failures`` counted. When logprobs come
-back, the option numbers' log-probabilities are the per-option scores.
+``transformers serve``) is read from its text: :func:`parse_choice` (JSON, then a number, then an
+option's own text such as "STOP"), re-asked a bounded number of times, then index -1 with
+``stats.parse_failures`` counted. When logprobs come back, the option numbers'
+log-probabilities are the per-option scores.
 
 Retries (timeouts, connection errors, 408/409/429/5xx) are ours, not the SDK's, so that they count
 against the backend's per-episode budget (``budget_s``, ``budget_retries``): each request's timeout
@@ -23,7 +25,7 @@ import time
 from dataclasses import dataclass
 
 from agents.cog_ga.llm.base import Choice, LLMBackend, LLMResponse, Message
-from agents.cog_ga.llm.parsing import numbered, parse_index
+from agents.cog_ga.llm.parsing import numbered, parse_choice
 
 
 @dataclass
@@ -126,7 +128,7 @@ class OpenAIBackend(LLMBackend):
 
     def _choose(self, prompt: str, options: list[str]) -> Choice:
         content = (f"{prompt}\n\nOptions:\n{numbered(options)}\n\n"
-                   'Answer with JSON only, e.g. {"index": 0}.')
+                   'Answer with JSON only: {"index": N}, where N is the number of the option you choose.')
         messages = [{"role": "user", "content": content}]
         extra = {"response_format": self.schema(len(options)), "logprobs": True,
                  "top_logprobs": min(20, len(options))}
@@ -141,7 +143,7 @@ class OpenAIBackend(LLMBackend):
             tokens_in += getattr(usage, "prompt_tokens", 0) or 0
             tokens_out += getattr(usage, "completion_tokens", 0) or 0
             text = (r.choices[0].message.content or "").strip()
-            i = parse_index(text, len(options))
+            i = parse_choice(text, options)
             if i is not None:
                 scores = self._logprob_scores(r, len(options)) or [1.0 if j == i else 0.0 for j in range(len(options))]
                 return Choice(i, scores, text, tokens_in, tokens_out, time.perf_counter() - t0)

@@ -1,4 +1,4 @@
-"""Reading an index out of a model's answer: JSON first, then a regex, else None (counted)."""
+"""Reading an index out of a model's answer: JSON, a number, an option's own text, else None."""
 
 from __future__ import annotations
 
@@ -38,6 +38,25 @@ def parse_index(text: str, n_options: int, stop_index: int | None = None) -> int
     if stop_index is not None and _STOP_WORDS.search(text or ""):
         return stop_index
     return None
+
+
+def parse_choice(text: str, options: list[str]) -> int | None:
+    """:func:`parse_index`, else the option whose text the answer quotes (e.g. "STOP").
+
+    The longest option text found in ``text`` as whole words (case-insensitive) wins, the first
+    of identical texts; two different texts of that length are ambiguous (None).
+    """
+    i = parse_index(text, len(options))
+    if i is not None or not text:
+        return i
+    texts = [o.strip() for o in options]
+    found = [(len(o), k, o.lower()) for k, o in enumerate(texts)
+             if o and re.search(rf"(?<!\w){re.escape(o)}(?!\w)", text, re.I)]
+    if not found:
+        return None
+    longest = max(n for n, _, _ in found)
+    best = [(k, o) for n, k, o in found if n == longest]
+    return best[0][0] if len({o for _, o in best}) == 1 else None
 
 
 def numbered(options: list[str]) -> str:
