@@ -84,6 +84,7 @@ def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path):
     assert train_planner.main(args) == 0
     adapter = tmp_path / "w" / "adapter"
     assert (adapter / "adapter_model.safetensors").exists() and (adapter / "adapter_config.json").exists()
+    assert (adapter / "score_head.safetensors").exists()  # the default objective scores option lines
     progress = json.loads((tmp_path / "w" / "progress.json").read_text())
     assert progress["seen"] == 3 and progress["tokens"] > 3 * 100
     before = (adapter / "adapter_model.safetensors").read_bytes()
@@ -109,3 +110,34 @@ def test_shipped_adapter_loads_offline_and_changes_the_model():
     c = tuned.choose(prompt, options)
     assert 0 <= c.index < 3 and len(c.scores) == 3
     assert sum(torch.tensor(c.scores).exp()) == pytest.approx(1.0, abs=1e-4)
+
+
+def test_option_scoring_reads_each_line_end_and_matches_the_training_path():
+    """Score mode: positions are each option line's last token; the backend's scores equal the
+    training script's cached top-layer scores for the same head."""
+    import torch
+
+    from agents.cog_ga.llm.hf import HFBackend
+
+    backend = train_planner._backend()
+    prompt, options, _ = train_planner.render(ROW)
+    ids, positions = backend.option_positions(prompt, options)
+    assert len(positions) == len(options) and positions == sorted(positions) and positions[-1] < len(ids)
+    for pos, option in zip(positions, options):
+        assert option.endswith(backend.tokenizer.decode(ids[pos]).strip()[-3:])
+    gen = torch.Generator().manual_seed(0)
+    head = {"weight": torch.randn(backend.model.config.hidden_size, generator=gen) * 0.1, "bias": torch.tensor(0.3)}
+    scorer = HFBackend(name="t", model=backend.model, tokenizer=backend.tokenizer, choice_mode="score", score_head=head)
+    served, _ = scorer.option_head_scores(prompt, options)
+    with torch.inference_mode():
+        cached = train_planner.top_scores(backend.model, train_planner.lower_states(backend.model, ids, 2), positions, head, 2)
+    assert torch.allclose(torch.log_softmax(cached, -1), torch.tensor(served), atol=0.02)
+    choice = scorer.choose(prompt, options)
+    assert choice.index == int(torch.tensor(served).argmax())
+
+
+def test_score_mode_without_a_head_is_refused():
+    from agents.cog_ga.llm.hf import HFBackend
+
+    with pytest.raises(ValueError, match="score head"):
+        HFBackend(name="t", choice_mode="score")

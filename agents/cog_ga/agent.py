@@ -68,7 +68,7 @@ class CogGAAgent(AgentBase):
         opts = dict(llm_options or {})
         if planner == "model" and llm == "embedded":
             opts.setdefault("adapter", adapter)
-            opts.setdefault("choice_mode", "index")
+            opts.setdefault("choice_mode", "planner")  # the adapter's own: its score head, else index
         self.llm = make_llm(llm, cache=cache_path, **opts)
         small = llm in ("embedded", "scripted")
         self.planner_kind = planner

@@ -77,6 +77,22 @@ def resolve_adapter(adapter: str | None) -> Path | None:
     return folder
 
 
+SCORE_HEAD = "score_head.safetensors"
+
+
+def load_score_head(folder: Path) -> dict | None:
+    """The option-scoring head shipped beside a LoRA adapter (safetensors), or None."""
+    from safetensors.torch import load_file
+
+    path = Path(folder) / SCORE_HEAD
+    if not path.exists():
+        return None
+    head = load_file(str(path))
+    if set(head) != {"weight", "bias"} or head["weight"].ndim != 1:
+        raise ValueError(f"{path} is not a score head (expected tensors 'weight' (D,) and 'bias').")
+    return head
+
+
 @lru_cache(maxsize=2)
 def load_adapted(adapter_dir: str):
     """(model, tokenizer, tag): a fresh copy of the base model with the LoRA adapter merged in.
@@ -91,7 +107,10 @@ def load_adapted(adapter_dir: str):
     folder = Path(adapter_dir)
     model = PeftModel.from_pretrained(base, str(folder), is_trainable=False).merge_and_unload()
     model.eval()
-    digest = hashlib.sha256((folder / "adapter_model.safetensors").read_bytes()).hexdigest()[:10]
+    blob = (folder / "adapter_model.safetensors").read_bytes()
+    if (folder / SCORE_HEAD).exists():
+        blob += (folder / SCORE_HEAD).read_bytes()
+    digest = hashlib.sha256(blob).hexdigest()[:10]
     return model, tok, f"{folder.name}@{digest}"
 
 
@@ -100,9 +119,16 @@ def make_embedded(adapter: str | None = None, choice_mode: str = "loglik", **kw)
 
     Args:
         adapter: None (the base model), "default" (the shipped planner adapter) or a folder.
-        choice_mode: "loglik" (option text log-likelihood) or "index" (the answer number).
+        choice_mode: "loglik" (option text log-likelihood), "index" (the answer number),
+            "score" (the adapter's option-scoring head) or "planner" (the adapter's own mode:
+            "score" when it ships a score head, else "index").
     """
     folder = resolve_adapter(adapter)
+    head = load_score_head(folder) if folder is not None else None
+    if choice_mode == "planner":
+        choice_mode = "score" if head is not None else "index"
+    if choice_mode == "score":
+        kw["score_head"] = head
     if folder is None:
         model, tok = load_causal_lm(str(converted_model_dir()))
         name = "embedded"

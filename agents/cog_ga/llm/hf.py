@@ -10,6 +10,11 @@
   restricted to the option numbers: one forward pass of the prompt, the softmax over those K+1
   tokens. The base model is at chance this way; the planner adapter is trained on exactly this
   answer (``scripts/train_planner.py`` builds its inputs with :meth:`HFBackend.index_inputs`).
+* ``"score"`` (option scoring): the same listed options, one forward pass; each option is scored
+  by a linear head (``score_head``: weight (D,), bias) on the model's last hidden state at the
+  end of that option's line, and the answer is the best-scored option. The planner adapter ships
+  the head beside its LoRA weights (``score_head.safetensors``); it avoids asking a 135M model
+  to bind an answer number to a line, which it learned poorly (docs/cog_ga.md).
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ from agents.cog_ga.llm.base import Choice, LLMBackend, LLMResponse, Message
 from agents.cog_ga.llm.parsing import numbered
 
 MAX_INDEX_OPTIONS = 10  # option numbers 0-9 are single tokens
+CHOICE_MODES = ("loglik", "index", "score")
 
 
 @lru_cache(maxsize=4)
@@ -57,11 +63,15 @@ class HFBackend(LLMBackend):
     model: object = None
     tokenizer: object = None
     choice_mode: str = "loglik"
+    score_head: dict | None = None  # {"weight": (D,), "bias": ()} tensors, for choice_mode "score"
 
     def __post_init__(self) -> None:
         """Check the choice mode."""
-        if self.choice_mode not in ("loglik", "index"):
-            raise ValueError(f"choice_mode must be 'loglik' or 'index', got {self.choice_mode!r}.")
+        if self.choice_mode not in CHOICE_MODES:
+            raise ValueError(f"choice_mode must be one of {CHOICE_MODES}, got {self.choice_mode!r}.")
+        if self.choice_mode == "score" and self.score_head is None:
+            raise ValueError("choice_mode 'score' needs a score head: use an adapter folder with "
+                             "score_head.safetensors (scripts/train_planner.py --objective score).")
 
     @classmethod
     def from_path(cls, path: str, **kw) -> "HFBackend":
@@ -172,6 +182,37 @@ class HFBackend(LLMBackend):
             answers.append(t[0])
         return ids, answers
 
+    def option_positions(self, prompt: str, options: list[str]) -> tuple[list[int], list[int]]:
+        """(token ids of the listed-options input, the position of each option line's last token)."""
+        if not 1 <= len(options) <= MAX_INDEX_OPTIONS:
+            raise ValueError(f"option scoring takes 1-{MAX_INDEX_OPTIONS} options, got {len(options)}.")
+        content = prompts.INDEX_OPTIONS.format(prompt=prompt, options=numbered(options))
+        text = self._chat([{"role": "user", "content": content}])
+        enc = self.tokenizer(text, add_special_tokens=False, return_offsets_mapping=True)
+        listed = "\n" + numbered(options) + "\n"
+        cursor = text.index(listed) + 1
+        ends = []
+        for line in numbered(options).split("\n"):
+            cursor += len(line)
+            ends.append(cursor - 1)  # the line's last character
+            cursor += 1
+        spans, positions, k = enc["offset_mapping"], [], 0
+        for ch in ends:
+            while not spans[k][0] <= ch < spans[k][1]:
+                k += 1
+            positions.append(k)
+        return enc["input_ids"], positions
+
+    def option_head_scores(self, prompt: str, options: list[str]) -> tuple[list[float], int]:
+        """The score head on the last hidden state at each option line's end, as log-softmax."""
+        import torch
+
+        ids, positions = self.option_positions(prompt, options)
+        with torch.inference_mode():
+            hidden = self.model.model(input_ids=torch.tensor([ids])).last_hidden_state[0, positions].float()
+            scores = hidden @ self.score_head["weight"].float() + self.score_head["bias"].float()
+        return torch.log_softmax(scores, dim=-1).tolist(), len(ids)
+
     def option_index_scores(self, prompt: str, options: list[str]) -> tuple[list[float], int]:
         """log P(option number | prompt + numbered options), renormalised over the options."""
         import torch
@@ -184,8 +225,9 @@ class HFBackend(LLMBackend):
 
     def _choose(self, prompt: str, options: list[str]) -> Choice:
         t0 = time.perf_counter()
-        if self.choice_mode == "index":
-            scores, n_prompt = self.option_index_scores(prompt, options)
+        if self.choice_mode in ("index", "score"):
+            score = self.option_index_scores if self.choice_mode == "index" else self.option_head_scores
+            scores, n_prompt = score(prompt, options)
             best = max(range(len(options)), key=scores.__getitem__)
             return Choice(best, scores, str(best), n_prompt, 1, time.perf_counter() - t0)
         try:
