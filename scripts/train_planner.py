@@ -279,8 +279,9 @@ def train(args) -> int:
         print(f"train_planner: --layers must be 1-{n_layers}, got {args.layers}.", file=sys.stderr)
         return 2
     examples = build_cache(args, backend, rows, work / "cache")
-    held = [e for e in examples if e["episode_index"] >= args.holdout_from and e["view"] == 0]
-    examples = [e for e in examples if e["episode_index"] < args.holdout_from]
+    held_out = range(args.holdout_from, args.holdout_to)
+    held = [e for e in examples if e["episode_index"] in held_out and e["view"] == 0]
+    examples = [e for e in examples if e["episode_index"] not in held_out]
     adapter_dir, state_path = work / "adapter", work / "state.pt"
     if (adapter_dir / "adapter_model.safetensors").exists():
         model = PeftModel.from_pretrained(base, str(adapter_dir), is_trainable=True)
@@ -298,7 +299,8 @@ def train(args) -> int:
         saved_head = adapter_dir / "score_head.safetensors"
         init = saved_head if saved_head.exists() else (Path(args.init) / "score_head.safetensors" if args.init else None)
         if init is not None and init.exists():
-            head = {k: v.clone().requires_grad_(True) for k, v in load_file(str(init)).items()}
+            head = {k: v.clone().requires_grad_(True) for k, v in load_file(str(init)).items()
+                    if k in ("weight", "bias")}  # a calibrated stop_bias is chosen again after training
         else:
             head = {"weight": torch.zeros(base.config.hidden_size, requires_grad=True),
                     "bias": torch.zeros((), requires_grad=True)}
@@ -369,6 +371,53 @@ def train(args) -> int:
     return 0
 
 
+def calibrate(args) -> int:
+    """Choose the score head's STOP offset on held-out train rows (never val/test): the offset
+    added to STOP's score that maximises STOP's F1 there (STOP is ~1 step in 9 and decides
+    success; teacher agreement alone is maximised by never stopping). Written into the adapter's
+    score_head.safetensors as ``stop_bias``."""
+    import torch
+    from peft import PeftModel
+    from safetensors.torch import load_file, save_file
+
+    torch.set_num_threads(args.threads)
+    rows = [json.loads(line) for p in args.data for line in Path(p).read_text().splitlines() if line.strip()]
+    held_out = range(args.holdout_from, args.holdout_to)
+    rows = [r for r in rows if r["episode_index"] in held_out]
+    if not rows:
+        print(f"train_planner: no rows of train episodes {args.holdout_from}-{args.holdout_to - 1} to calibrate on.",
+              file=sys.stderr)
+        return 2
+    work = Path(args.work)
+    backend = _backend()
+    adapter_dir = work / "adapter"
+    model = PeftModel.from_pretrained(backend.model, str(adapter_dir), is_trainable=False)
+    model.eval()
+    head_path = adapter_dir / "score_head.safetensors"
+    head = load_file(str(head_path))
+    args.views, args.objective = 1, "score"
+    examples = build_cache(args, backend, rows, work / "cache")
+    with torch.inference_mode():
+        scores = [top_scores(model, e["h"], e["positions"], {k: head[k] for k in ("weight", "bias")}, args.layers)
+                  for e in examples]
+    teach = [e["teacher"] for e in examples]
+    table = []
+    for bias in np.arange(-2.0, 6.01, 0.25):
+        pred = [int((sc + torch.tensor([bias] + [0.0] * (len(sc) - 1))).argmax()) for sc in scores]
+        tp = sum(p == t == 0 for p, t in zip(pred, teach))
+        recall, precision = tp / max(1, teach.count(0)), tp / max(1, pred.count(0))
+        f1 = 2 * recall * precision / max(1e-9, recall + precision)
+        acc = sum(p == t for p, t in zip(pred, teach)) / len(pred)
+        table.append({"stop_bias": float(bias), "f1": round(f1, 4), "recall": round(recall, 4),
+                      "precision": round(precision, 4), "acc": round(acc, 4)})
+    best = max(table, key=lambda r: (r["f1"], -abs(r["stop_bias"])))
+    head["stop_bias"] = torch.tensor(best["stop_bias"])
+    save_file(head, str(head_path))
+    (work / "calibration.json").write_text(json.dumps({"rows": len(rows), "best": best, "table": table}, indent=1))
+    print(json.dumps({"rows": len(rows), "best": best, "at_zero": next(r for r in table if r["stop_bias"] == 0.0)}))
+    return 0
+
+
 def evaluate_rows(args) -> int:
     """Accuracy of an adapter (or the base model) on held-out collected rows (teacher agreement)."""
     from agents.cog_ga.llm.embedded import make_embedded
@@ -411,7 +460,7 @@ def ship(args) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Sub-commands collect / train / eval / ship."""
+    """Sub-commands collect / train / calibrate / eval / ship."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="cmd", required=True)
     c = sub.add_parser("collect")
@@ -443,7 +492,8 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--stop-weight", type=float, default=3.0, help="loss weight of the STOP label")
     t.add_argument("--views", type=int, default=1, help="renders (dropout/shuffle draws) cached per row")
     t.add_argument("--holdout-from", type=int, default=10**9,
-                   help="rows of train episodes with this index or above are held out (accuracy at each save)")
+                   help="rows of train episodes from this index are held out (accuracy at each save)")
+    t.add_argument("--holdout-to", type=int, default=10**9, help="... up to this index (exclusive)")
     t.add_argument("--save-every", type=int, default=50)
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--threads", type=int, default=1, help="torch threads (1 on a shared CPU)")
@@ -451,10 +501,21 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--data", nargs="+", required=True)
     e.add_argument("--adapter", default=None)
     e.add_argument("--limit", type=int, default=200)
+    k = sub.add_parser("calibrate")
+    k.add_argument("--data", nargs="+", required=True)
+    k.add_argument("--work", required=True)
+    k.add_argument("--holdout-from", type=int, required=True)
+    k.add_argument("--holdout-to", type=int, required=True)
+    k.add_argument("--layers", type=int, default=4)
+    k.add_argument("--section-dropout", type=float, default=0.15)
+    k.add_argument("--shuffle", type=float, default=0.25)
+    k.add_argument("--seed", type=int, default=0)
+    k.add_argument("--threads", type=int, default=1)
     s = sub.add_parser("ship")
     s.add_argument("--work", required=True)
     args = p.parse_args(argv)
-    return {"collect": collect, "train": train, "eval": evaluate_rows, "ship": ship}[args.cmd](args)
+    return {"collect": collect, "train": train, "calibrate": calibrate, "eval": evaluate_rows,
+            "ship": ship}[args.cmd](args)
 
 
 if __name__ == "__main__":

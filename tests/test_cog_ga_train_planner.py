@@ -90,6 +90,15 @@ def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path):
     before = (adapter / "adapter_model.safetensors").read_bytes()
     assert train_planner.main(args) == 0  # resumed: nothing left to do, the adapter is kept
     assert (adapter / "adapter_model.safetensors").read_bytes() == before
+    cal = ["calibrate", "--data", str(data), "--work", str(tmp_path / "w"), "--holdout-from", "0", "--holdout-to", "1",
+           "--layers", "1"]
+    assert train_planner.main(cal) == 0  # STOP's offset chosen on those (train) rows, stored in the head
+    from safetensors.torch import load_file
+
+    head = load_file(str(adapter / "score_head.safetensors"))
+    report = json.loads((tmp_path / "w" / "calibration.json").read_text())
+    assert float(head["stop_bias"]) == report["best"]["stop_bias"] and report["rows"] == 3
+    assert train_planner.main(cal[:-4] + ["--holdout-from", "5", "--holdout-to", "6", "--layers", "1"]) == 2
 
 
 def test_shipped_adapter_loads_offline_and_changes_the_model():

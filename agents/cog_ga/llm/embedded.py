@@ -88,8 +88,9 @@ def load_score_head(folder: Path) -> dict | None:
     if not path.exists():
         return None
     head = load_file(str(path))
-    if set(head) != {"weight", "bias"} or head["weight"].ndim != 1:
-        raise ValueError(f"{path} is not a score head (expected tensors 'weight' (D,) and 'bias').")
+    if not {"weight", "bias"} <= set(head) <= {"weight", "bias", "stop_bias"} or head["weight"].ndim != 1:
+        raise ValueError(f"{path} is not a score head (expected tensors 'weight' (D,), 'bias' and "
+                         "optionally 'stop_bias').")
     return head
 
 

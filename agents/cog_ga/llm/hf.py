@@ -13,7 +13,8 @@
 * ``"score"`` (option scoring): the same listed options, one forward pass; each option is scored
   by a linear head (``score_head``: weight (D,), bias) on the model's last hidden state at the
   end of that option's line, and the answer is the best-scored option. The planner adapter ships
-  the head beside its LoRA weights (``score_head.safetensors``); it avoids asking a 135M model
+  the head beside its LoRA weights (``score_head.safetensors``, with STOP's score offset
+  ``stop_bias`` calibrated on held-out train rows); it avoids asking a 135M model
   to bind an answer number to a line, which it learned poorly (docs/cog_ga.md).
 """
 
@@ -211,6 +212,8 @@ class HFBackend(LLMBackend):
         with torch.inference_mode():
             hidden = self.model.model(input_ids=torch.tensor([ids])).last_hidden_state[0, positions].float()
             scores = hidden @ self.score_head["weight"].float() + self.score_head["bias"].float()
+            if "stop_bias" in self.score_head:  # STOP's offset, calibrated on held-out train rows
+                scores[0] += self.score_head["stop_bias"].float()
         return torch.log_softmax(scores, dim=-1).tolist(), len(ids)
 
     def option_index_scores(self, prompt: str, options: list[str]) -> tuple[list[float], int]:
