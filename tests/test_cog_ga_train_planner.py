@@ -110,9 +110,10 @@ def test_shipped_adapter_loads_offline_and_changes_the_model():
     weights = ADAPTER_DIR / "adapter_model.safetensors"
     assert weights.stat().st_size < 20 * 2**20
     assert load_file(str(weights))  # plain tensors, no pickle
-    tuned = make_embedded(adapter="default", choice_mode="index")
+    tuned = make_embedded(adapter="default", choice_mode="planner")  # the agent's mode: the adapter's own
     base = make_embedded()
-    assert tuned.name.startswith("embedded+planner_adapter@") and tuned.name.endswith(":index")
+    assert tuned.name.startswith("embedded+planner_adapter@") and tuned.name.endswith(":score")
+    assert load_file(str(ADAPTER_DIR / "score_head.safetensors"))["weight"].shape == (base.model.config.hidden_size,)
     name = next(n for n, _ in tuned.model.named_parameters() if "layers.29.self_attn.q_proj" in n)
     assert not torch.equal(dict(tuned.model.named_parameters())[name], dict(base.model.named_parameters())[name])
     prompt, options, _ = train_planner.render(ROW)
