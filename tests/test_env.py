@@ -177,7 +177,7 @@ def test_scene_rebuilt_only_when_house_changes() -> None:
 
 
 def test_truncation_and_metrics_at_end() -> None:
-    """max_steps truncates, info['vln'] appears once at the end with every metric."""
+    """max_steps truncates; info['vln'] scores the path so far at each step, every metric at the end."""
     env = make(render=False, max_steps=2)
     obs, _ = env.reset(seed=2)
     infos = []
@@ -185,7 +185,7 @@ def test_truncation_and_metrics_at_end() -> None:
         a = int(np.flatnonzero(obs["action_mask"][1:])[0]) + 1
         obs, _, term, trunc, info = env.step(a)
         infos.append((term, trunc, info))
-    assert "vln" not in infos[0][2] and infos[1][1] and not infos[1][0]
+    assert infos[0][2]["vln"]["steps"] == 1 and infos[1][1] and not infos[1][0] and not infos[0][1]
     assert set(infos[1][2]["vln"]) == {"ne", "tl", "sr", "osr", "spl", "ndtw", "sdtw", "steps", "collisions"}
     assert infos[1][2]["vln"]["sr"] == 0.0  # no STOP, no success
     with pytest.raises(RuntimeError, match="reset"):

@@ -331,7 +331,7 @@ def test_killed_parent_leaves_no_workers(tmp_path) -> None:
 def test_ctrl_c_ends_a_pooled_run_at_once_and_it_resumes(tmp_path) -> None:
     """SIGINT to the process group (a terminal's Ctrl-C) of a --workers 2 run: exit 130 within
     seconds with one line, no worker left, every saved line whole, and the rerun completes."""
-    cmd = [sys.executable, "-m", "scripts.evaluate", "--agent", "forward", "--episodes", "12", "--workers", "2",
+    cmd = [sys.executable, "-m", "scripts.evaluate", "--agent", "forward", "--episodes", "300", "--workers", "2",
            "--no-render", "--quiet", "--out", str(tmp_path)]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
@@ -351,11 +351,12 @@ def test_ctrl_c_ends_a_pooled_run_at_once_and_it_resumes(tmp_path) -> None:
         time.sleep(0.1)
     assert not [p for p in children if _alive(p)]
     saved = [json.loads(line) for line in lines.read_text().splitlines()]
-    assert 2 <= len(saved) < 12
-    r = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=240)
+    assert 2 <= len(saved) < 300
+    n = max(r["episode_index"] for r in saved) + 3
+    r = subprocess.run(cmd[:6] + [str(n)] + cmd[7:], cwd=ROOT, capture_output=True, text=True, timeout=240)
     assert r.returncode == 0
     indices = [json.loads(line)["episode_index"] for line in lines.read_text().splitlines()]
-    assert sorted(indices) == list(range(12))
+    assert sorted(indices) == list(range(n))  # resumed: every index once
 
 
 def _children(pid: int) -> list[int]:

@@ -33,9 +33,9 @@ def _run_vector(vec) -> dict:
     for _ in range(3):
         actions = np.where(obs["action_mask"][:, 1] > 0, 1, 0)
         obs, _, term, trunc, info = vec.step(actions)
-        if "vln" in info:
-            assert np.array_equal(info["_vln"], term | trunc)
-            assert np.all(info["vln"]["steps"][term | trunc] >= 1)
+        live = ~ended  # an env that ended last step was reset (its info is the reset's)
+        if live.any():  # the path so far is scored at every step
+            assert np.all(info["_vln"][live]) and np.all(info["vln"]["steps"][(term | trunc) & live] >= 1)
         ended |= term | trunc
     assert ended.all()
     return first
