@@ -333,8 +333,9 @@ def test_ctrl_c_ends_a_pooled_run_at_once_and_it_resumes(tmp_path) -> None:
     seconds with one line, no worker left, every saved line whole, and the rerun completes."""
     cmd = [sys.executable, "-m", "scripts.evaluate", "--agent", "forward", "--episodes", "300", "--workers", "2",
            "--no-render", "--quiet", "--out", str(tmp_path)]
+    # as from a terminal: a background `make test` inherits SIGINT ignored, which Python keeps
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     lines = tmp_path / "forward" / "episodes.jsonl"
     deadline = time.time() + 90
     while time.time() < deadline and (not lines.exists() or len(lines.read_text().splitlines()) < 2):
