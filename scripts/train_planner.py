@@ -35,6 +35,8 @@ from pathlib import Path
 
 import numpy as np
 
+from scripts.planner_layers import lower_states, top_logits, top_scores
+
 SHIP_DIR = Path(__file__).resolve().parents[1] / "agents" / "cog_ga" / "data" / "planner_adapter"
 
 
@@ -144,50 +146,6 @@ def _backend():
     return HFBackend(name="train", model=model, tokenizer=tok, choice_mode="index")
 
 
-def _llama(model):
-    """The transformers causal LM under a peft wrapper (or the model itself)."""
-    return model.get_base_model() if hasattr(model, "get_base_model") else model
-
-
-def _run_layers(model, h, layers):
-    """Run decoder ``layers`` on hidden states ``h`` (1, T, D) with causal attention."""
-    import torch
-
-    lm = _llama(model)
-    pos = torch.arange(h.shape[1])[None]
-    rope = lm.model.rotary_emb(h, pos)
-    for layer in layers:
-        h = layer(h, position_embeddings=rope, attention_mask=None, position_ids=pos)
-        h = h[0] if isinstance(h, tuple) else h
-    return h
-
-
-def lower_states(model, ids: list[int], top: int):
-    """Hidden states entering the top ``top`` decoder layers (T, D), float16: the frozen part of
-    the network, run once per example and cached."""
-    import torch
-
-    lm = _llama(model)
-    with torch.inference_mode():
-        h = lm.model.embed_tokens(torch.tensor([ids]))
-        h = _run_layers(model, h, lm.model.layers[:len(lm.model.layers) - top])
-    return h[0].to(torch.float16)
-
-
-def top_logits(model, states, answers: list[int], top: int):
-    """Logits of the option numbers at the answer position, from cached ``lower_states``."""
-    lm = _llama(model)
-    h = _run_layers(model, states[None].float(), lm.model.layers[len(lm.model.layers) - top:])
-    return lm.lm_head(lm.model.norm(h[:, -1]))[0, answers].float()
-
-
-def top_scores(model, states, positions: list[int], head: dict, top: int):
-    """Option scores of the score head at the option lines' ends, from cached ``lower_states``."""
-    lm = _llama(model)
-    h = _run_layers(model, states[None].float(), lm.model.layers[len(lm.model.layers) - top:])
-    return lm.model.norm(h)[0, positions] @ head["weight"] + head["bias"]
-
-
 def _answer_logits(model, e: dict, args, head: dict | None):
     if args.objective == "score":
         return top_scores(model, e["h"], e["positions"], head, args.layers)
@@ -206,7 +164,6 @@ def _chunk_key(args, part: list[dict]) -> str:
 def build_cache(args, backend, rows: list[dict], cache_dir: Path) -> list[dict]:
     """Lower-layer states of every (row, view), in chunks of CHUNK rows named by a hash of their
     rows and settings: resumable, and rows added, removed or reordered later only cost their chunk."""
-    import torch
     from safetensors.torch import load_file, save_file
 
     cache_dir.mkdir(parents=True, exist_ok=True)
@@ -214,29 +171,30 @@ def build_cache(args, backend, rows: list[dict], cache_dir: Path) -> list[dict]:
     for c in range((len(rows) + CHUNK - 1) // CHUNK):
         part = rows[c * CHUNK:(c + 1) * CHUNK]
         path = cache_dir / f"{_chunk_key(args, part)}.safetensors"
+        encoded = [[_encode(args, backend, row, v) for v in range(args.views)] for row in part]
         if not path.exists():
-            tensors = {}
-            for j, row in enumerate(part):
-                for v in range(args.views):
-                    rng = np.random.default_rng([args.seed, row["episode_index"], row["t"], v])
-                    prompt, options, teacher = render(row, rng, args.section_dropout, args.shuffle)
-                    ids, answers = backend.index_inputs(prompt, options)
-                    tensors[f"{j}_{v}_h"] = lower_states(backend.model, ids, args.layers)
-                    tensors[f"{j}_{v}_a"] = torch.tensor(answers + [teacher])
+            tensors = {f"{j}_{v}_h": lower_states(backend.model, enc["ids"], args.layers)
+                       for j, views in enumerate(encoded) for v, enc in enumerate(views)}
             save_file(tensors, str(path.with_suffix(".partial")))
             path.with_suffix(".partial").rename(path)
             print(f"cached {min(len(rows), (c + 1) * CHUNK)}/{len(rows)} rows x {args.views} views, "
                   f"{time.time() - t0:.0f} s", flush=True)
         tensors = load_file(str(path))
-        for j, row in enumerate(part):
-            for v in range(args.views):
-                a = tensors[f"{j}_{v}_a"].tolist()
-                prompt, options, _ = render(row, np.random.default_rng([args.seed, row["episode_index"], row["t"], v]),
-                                            args.section_dropout, args.shuffle)
-                examples.append({"h": tensors[f"{j}_{v}_h"], "answers": a[:-1], "teacher": a[-1],
-                                 "positions": backend.option_positions(prompt, options)[1],
-                                 "episode_index": row["episode_index"], "view": v})
+        for j, (row, views) in enumerate(zip(part, encoded)):
+            for v, enc in enumerate(views):
+                examples.append({"h": tensors[f"{j}_{v}_h"], "answers": enc["answers"], "teacher": enc["teacher"],
+                                 "positions": enc["positions"], "episode_index": row["episode_index"], "view": v})
     return examples
+
+
+def _encode(args, backend, row: dict, view: int) -> dict:
+    """One rendering of a row (its own seeded dropout/shuffle draw), tokenized once: the ids, the
+    option numbers' tokens, each option line's end position and the teacher's option."""
+    rng = np.random.default_rng([args.seed, row["episode_index"], row["t"], view])
+    prompt, options, teacher = render(row, rng, args.section_dropout, args.shuffle)
+    ids, positions = backend.option_positions(prompt, options)
+    return {"ids": ids, "answers": backend.option_number_tokens(len(options)), "positions": positions,
+            "teacher": teacher}
 
 
 CHUNK = 100

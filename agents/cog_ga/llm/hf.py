@@ -167,33 +167,37 @@ class HFBackend(LLMBackend):
         return scores, int(p_ids.shape[1])
 
     # ------------------------------------------------------------------ index mode
-    def index_inputs(self, prompt: str, options: list[str]) -> tuple[list[int], list[int]]:
-        """(token ids up to the answer, the token id of each option's number): one function for
-        the planner at run time and its training script."""
+    def _listed(self, prompt: str, options: list[str]) -> str:
+        """The chat text of the prompt followed by the numbered options (index and score modes)."""
         if not 1 <= len(options) <= MAX_INDEX_OPTIONS:
-            raise ValueError(f"index mode takes 1-{MAX_INDEX_OPTIONS} options, got {len(options)}.")
-        tok = self.tokenizer
+            raise ValueError(f"index and score modes take 1-{MAX_INDEX_OPTIONS} options, got {len(options)}.")
         content = prompts.INDEX_OPTIONS.format(prompt=prompt, options=numbered(options))
-        ids = tok(self._chat([{"role": "user", "content": content}]), add_special_tokens=False)["input_ids"]
+        return self._chat([{"role": "user", "content": content}])
+
+    def option_number_tokens(self, n: int) -> list[int]:
+        """The token id of each option number 0..n-1."""
         answers = []
-        for i in range(len(options)):
-            t = tok(str(i), add_special_tokens=False)["input_ids"]
+        for i in range(n):
+            t = self.tokenizer(str(i), add_special_tokens=False)["input_ids"]
             if len(t) != 1:
                 raise ValueError(f"the tokenizer splits the number {i} into {len(t)} tokens; use choice_mode='loglik'.")
             answers.append(t[0])
-        return ids, answers
+        return answers
+
+    def index_inputs(self, prompt: str, options: list[str]) -> tuple[list[int], list[int]]:
+        """(token ids up to the answer, the token id of each option's number): one function for
+        the planner at run time and its training script."""
+        ids = self.tokenizer(self._listed(prompt, options), add_special_tokens=False)["input_ids"]
+        return ids, self.option_number_tokens(len(options))
 
     def option_positions(self, prompt: str, options: list[str]) -> tuple[list[int], list[int]]:
         """(token ids of the listed-options input, the position of each option line's last token)."""
-        if not 1 <= len(options) <= MAX_INDEX_OPTIONS:
-            raise ValueError(f"option scoring takes 1-{MAX_INDEX_OPTIONS} options, got {len(options)}.")
-        content = prompts.INDEX_OPTIONS.format(prompt=prompt, options=numbered(options))
-        text = self._chat([{"role": "user", "content": content}])
+        text = self._listed(prompt, options)
         enc = self.tokenizer(text, add_special_tokens=False, return_offsets_mapping=True)
-        listed = "\n" + numbered(options) + "\n"
-        cursor = text.index(listed) + 1
+        lines = numbered(options)
+        cursor = text.index("\n" + lines + "\n") + 1
         ends = []
-        for line in numbered(options).split("\n"):
+        for line in lines.split("\n"):
             cursor += len(line)
             ends.append(cursor - 1)  # the line's last character
             cursor += 1
