@@ -53,6 +53,17 @@ def test_prompt_cache_makes_a_rerun_free(tmp_path):
     assert len(PromptCache(tmp_path / "c.sqlite")) == 2
 
 
+def test_a_changed_answer_format_misses_the_prompt_cache(tmp_path):
+    """The text a backend adds around the options is part of the key: a new format asks again."""
+    llm = make_llm("scripted", cache=tmp_path / "c.sqlite", choices=[1])
+    llm.choose("p", ["a", "b"])
+    llm.choose_framing = lambda: "Answer with the option number."
+    llm.choose("p", ["a", "b"])
+    llm.choose("p", ["a", "b"])
+    assert (llm.stats.llm_calls, llm.stats.cache_hits) == (2, 1)
+    assert len(PromptCache(tmp_path / "c.sqlite")) == 2
+
+
 def test_bad_specs_and_messages_say_what_to_do():
     with pytest.raises(ValueError, match="embedded"):
         make_llm("gpt5")

@@ -146,6 +146,11 @@ class LLMBackend:
     def _choose(self, prompt: str, options: list[str]) -> Choice:
         raise NotImplementedError
 
+    def choose_framing(self) -> str:
+        """Text the backend adds around the options (e.g. an answer-format line); a change to it
+        must miss the prompt cache, so it is part of the key. Empty: nothing added."""
+        return ""
+
     # -- the public, counted calls
     def complete(self, messages: list[Message], max_tokens: int = 64, temperature: float = 0.0) -> LLMResponse:
         """Chat completion (greedy by default), cached and counted."""
@@ -168,7 +173,7 @@ class LLMBackend:
         """Pick one of ``options`` for ``prompt`` (one counted call, whatever the option count)."""
         if not options:
             raise ValueError("choose() needs at least one option.")
-        key = PromptCache.key(self.name, "choose", prompt, options)
+        key = PromptCache.key(self.name, "choose", prompt, options, *filter(None, [self.choose_framing()]))
         hit = self.cache.get(key) if self.cache is not None else None
         if hit is not None and 0 <= hit.get("index", -1) < len(options):
             self.stats.cache_hits += 1

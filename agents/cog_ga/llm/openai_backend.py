@@ -28,6 +28,9 @@ from agents.cog_ga.llm.base import Choice, LLMBackend, LLMResponse, Message
 from agents.cog_ga.llm.parsing import numbered, parse_choice
 
 
+ANSWER_FORMAT = 'Answer with JSON only: {"index": N}, where N is the number of the option you choose.'
+
+
 @dataclass
 class OpenAIBackend(LLMBackend):
     """Chat completions against ``base_url``."""
@@ -126,9 +129,12 @@ class OpenAIBackend(LLMBackend):
                 return [float(top.get(str(i), -1e9)) for i in range(n_options)]
         return None
 
+    def choose_framing(self) -> str:
+        """The answer-format line (part of the prompt cache key)."""
+        return ANSWER_FORMAT
+
     def _choose(self, prompt: str, options: list[str]) -> Choice:
-        content = (f"{prompt}\n\nOptions:\n{numbered(options)}\n\n"
-                   'Answer with JSON only: {"index": N}, where N is the number of the option you choose.')
+        content = f"{prompt}\n\nOptions:\n{numbered(options)}\n\n{ANSWER_FORMAT}"
         messages = [{"role": "user", "content": content}]
         extra = {"response_format": self.schema(len(options)), "logprobs": True,
                  "top_logprobs": min(20, len(options))}
