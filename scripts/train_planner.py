@@ -341,7 +341,7 @@ def calibrate(args) -> int:
     torch.set_num_threads(args.threads)
     rows = [json.loads(line) for p in args.data for line in Path(p).read_text().splitlines() if line.strip()]
     held_out = range(args.holdout_from, args.holdout_to)
-    rows = [r for r in rows if r["episode_index"] in held_out]
+    all_rows, rows = rows, [r for r in rows if r["episode_index"] in held_out]
     if not rows:
         print(f"train_planner: no rows of train episodes {args.holdout_from}-{args.holdout_to - 1} to calibrate on.",
               file=sys.stderr)
@@ -354,7 +354,11 @@ def calibrate(args) -> int:
     head_path = adapter_dir / "score_head.safetensors"
     head = load_file(str(head_path))
     args.views, args.objective = 1, "score"
-    examples = build_cache(args, backend, rows, work / "cache")
+    if args.cache:  # the training run's cache (same rows and settings): the held-out rows are in it
+        examples = [e for e in build_cache(args, backend, all_rows, Path(args.cache))
+                    if e["episode_index"] in held_out]
+    else:
+        examples = build_cache(args, backend, rows, work / "cache")
     with torch.inference_mode():
         scores = [top_scores(model, e["h"], e["positions"], {k: head[k] for k in ("weight", "bias")}, args.layers)
                   for e in examples]
@@ -469,6 +473,9 @@ def main(argv: list[str] | None = None) -> int:
     k.add_argument("--shuffle", type=float, default=0.25)
     k.add_argument("--seed", type=int, default=0)
     k.add_argument("--threads", type=int, default=1)
+    k.add_argument("--cache", default=None,
+                   help="a training run's cache folder: read the held-out rows' states from it (pass the same "
+                        "--data, --section-dropout and --shuffle as that run) instead of caching them again")
     s = sub.add_parser("ship")
     s.add_argument("--work", required=True)
     args = p.parse_args(argv)

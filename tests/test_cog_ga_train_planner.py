@@ -99,6 +99,15 @@ def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path):
     report = json.loads((tmp_path / "w" / "calibration.json").read_text())
     assert float(head["stop_bias"]) == report["best"]["stop_bias"] and report["rows"] == 3
     assert train_planner.main(cal[:-4] + ["--holdout-from", "5", "--holdout-to", "6", "--layers", "1"]) == 2
+    chunks = sorted((tmp_path / "w" / "cache").iterdir())
+    again = tmp_path / "again"
+    again.mkdir()
+    (again / "adapter").symlink_to(adapter, target_is_directory=True)
+    cached = ["calibrate", "--data", str(data), "--work", str(again), "--holdout-from", "0", "--holdout-to", "1",
+              "--layers", "1", "--cache", str(tmp_path / "w" / "cache")]
+    assert train_planner.main(cached) == 0  # the training run's states are read, nothing is cached again
+    assert sorted((tmp_path / "w" / "cache").iterdir()) == chunks and not (again / "cache").exists()
+    assert json.loads((again / "calibration.json").read_text())["rows"] == 3
 
 
 def test_shipped_adapter_loads_offline_and_changes_the_model():
