@@ -42,6 +42,15 @@ def _phrases(version: int) -> dict[str, list[str]]:
     from vlnce_gym.scene.layout import FLOOR_COLORS, ROOM_TYPES
     from vlnce_gym.scene.objects import FURNITURE_CATEGORIES
 
+    if version >= 3:
+        from vlnce_gym.episodes.language import lexicon_v3 as v3
+
+        ROOM_NAMES = {**ROOM_NAMES, **{k: v + tuple(n for _, n in v3.ROOM_NAMES_IF_HAS.get(k, ()))
+                                       for k, v in v3.ROOM_NAMES.items()}}
+        OBJECT_NAMES = {k: v + sum((n for (c, _), n in v3.OBJECT_NAMES_IN_ROOM.items() if c == k), ())
+                        + v3.SMALL_OBJECT_NAMES.get(k, ()) + v3.LARGE_OBJECT_NAMES.get(k, ())
+                        for k, v in v3.OBJECT_NAMES.items()}
+        COLOR_WORDS = v3.COLOR_WORDS
     rooms = {n for v in ROOM_NAMES.values() for n in v} | set(ROOM_TYPES) | {
         "tv room", "television room", "toilet room", "powder room", "library", "work room", "room",
         "area"}
@@ -139,7 +148,7 @@ def generate(version: int, splits: list[str], per_route: int, max_routes: int | 
 def main(argv: list[str] | None = None) -> int:
     """Print (and optionally save) the statistics; exit code 0."""
     p = argparse.ArgumentParser(prog="instruction_stats", description=__doc__.splitlines()[0])
-    p.add_argument("--version", type=int, default=2, help="instruction generator version (1 or 2)")
+    p.add_argument("--version", type=int, default=2, help="instruction generator version (1, 2 or 3)")
     p.add_argument("--splits", default="train,val_seen,val_unseen,test")
     p.add_argument("--per-route", type=int, default=3, help="instructions per route (R2R: 3)")
     p.add_argument("--max-routes", type=int, default=None, help="first N routes of each split")

@@ -1,7 +1,9 @@
-"""Instruction generator v2 (R2R-like English) and the choice of generator by version.
+"""Instruction generator v2 (R2R-like English), v3 (v2 with far more words) and the choice by version.
 
-Version 1 is :mod:`vlnce_gym.episodes.instructions` (templates); version 2 is this package.
-Both write from the same arguments, so a split's routes do not depend on the version.
+Version 1 is :mod:`vlnce_gym.episodes.instructions` (templates); version 2 is this package's
+writer.py; version 3 is writer_v3.py (v2's clauses and sentence shapes with larger word lists and
+occasional typos). All write from the same arguments, so a split's routes do not depend on the
+version. Version 2 stays the default (its evaluation splits are the frozen benchmark).
 """
 
 from __future__ import annotations
@@ -10,7 +12,7 @@ import numpy as np
 
 from vlnce_gym.scene.house import House
 
-GENERATOR_VERSIONS = (1, 2)
+GENERATOR_VERSIONS = (1, 2, 3)
 CURRENT_VERSION = 2
 
 
@@ -28,5 +30,9 @@ def make_writer(house: House, rng: np.random.Generator, version: int = CURRENT_V
         from vlnce_gym.episodes.language.writer import InstructionWriterV2
 
         return InstructionWriterV2(house, rng)
+    if version == 3:
+        from vlnce_gym.episodes.language.writer_v3 import InstructionWriterV3
+
+        return InstructionWriterV3(house, rng)
     raise ValueError(f"unknown instruction generator version {version!r}; "
                      f"choose one of {GENERATOR_VERSIONS}.")

@@ -33,6 +33,7 @@ _IMPERATIVE = {"turn", "go", "take", "make", "hang", "bear", "veer", "walk", "he
                "get", "move", "swing", "angle", "drift", "curve", "double", "spin", "stroll"}
 _RESTATE = ("you should now be in {room}.", "you are now in {room}.", "this is {room}.",
             "you will be in {room}.", "now you're in {room}.", "you should be in {room} now.")
+_STOP_JOIN = (" and ", ", then ", " and finally ", ", and finally ", " and then ")
 
 
 @dataclass
@@ -106,12 +107,27 @@ def _cap(s: str) -> str:
 class InstructionWriterV2:
     """Writes v2 instructions for paths in one house (see the module docstring)."""
 
+    # Word lists of the sentence composer; a later generator version swaps them (writer_v3.py).
+    chain = _CHAIN
+    stop_join = _STOP_JOIN
+    once = _ONCE
+    once_gerund = _ONCE_GERUND
+    imperative = _IMPERATIVE
+    restate = _RESTATE
+    fillers = FILLERS
+    polite = POLITE
+    closings = CLOSINGS
+    # Past this many clauses optional ones may go, then (past the second) middle crossings.
+    clause_limits = (4, 4)
+    namer_class = Namer
+    clause_writer_class = ClauseWriter
+
     def __init__(self, house: House, rng: np.random.Generator) -> None:
         """Bind the house and the episode's generator."""
         self.house, self.rng = house, rng
         self.analyzer = RouteAnalyzer(house)
-        self.namer = Namer(house, rng)
-        self.clauses = ClauseWriter(self.namer)
+        self.namer = self.namer_class(house, rng)
+        self.clauses = self.clause_writer_class(self.namer)
 
     def write(self, path: np.ndarray, start_yaw: float, goal: PlacedObject) -> tuple[str, list[str]]:
         """Instruction text and its aligned sub-instructions (the v1 writer's signature)."""
@@ -134,7 +150,8 @@ class InstructionWriterV2:
         Start and stop always stay.
         """
         kept = [c for c in clauses if not (c.optional and self.rng.random() < 0.1)]
-        for kinds, limit in ((("pass", "between", "rug", "along"), 4), (("cross", "through"), 4)):
+        for kinds, limit in zip((("pass", "between", "rug", "along"), ("cross", "through")),
+                                self.clause_limits):
             order = [i for i in self.rng.permutation(len(kept)) if kept[i].kind in kinds]
             drop: set[int] = set()
             for i in order:
@@ -159,37 +176,41 @@ class InstructionWriterV2:
             i += len(group)
             sentence_start = len(text) + (1 if text else 0)
             text += " " if text else ""
-            filler = pick(FILLERS) if sentence_start > 0 else ""
+            filler = pick(self.fillers) if sentence_start > 0 else ""
             text += filler
             once = (len(group) >= 2 and group[0].state is not None and rng.random() < 0.3)
             for k, c in enumerate(group):
                 if k == 0 and once:
-                    lead, s = pick(_ONCE), c.state
+                    lead, s = pick(self.once), c.state
                     if c.gerund is not None and rng.random() < 0.35:
-                        lead, s = pick(_ONCE_GERUND), c.gerund
+                        lead, s = pick(self.once_gerund), c.gerund
+                    s = self.style(s)
                     a = len(text) + lead.index("{s}")
                     text += lead.format(s=s)
                     spans.append((a, a + len(s), c))
                     continue
                 if k > 0 and not (k == 1 and once):
-                    text += pick(_CHAIN) if c.kind != "stop" else pick([
-                        " and ", ", then ", " and finally ", ", and finally ", " and then "])
-                if k == 0 and c.imp.split()[0] in _IMPERATIVE:
-                    text += pick(POLITE)
+                    text += pick(self.chain) if c.kind != "stop" else pick(self.stop_join)
+                if k == 0 and c.imp.split()[0] in self.imperative:
+                    text += pick(self.polite)
                 a = len(text)
-                text += c.imp
+                text += self.style(c.imp)
                 spans.append((a, len(text), c))
             text += "."
             if group[-1].kind == "cross" and rng.random() < 0.07:
                 room = self.namer.room(self._room_at(group[-1], route))
-                text += " " + _cap(pick(_RESTATE).format(room=room))
-        closing = pick(CLOSINGS)
+                text += " " + _cap(pick(self.restate).format(room=room))
+        closing = pick(self.closings)
         if closing:
             text += " " + closing
         text, spans = self._capitalise(text, spans)
         subs = [_cap(text[a:b].strip(" ,;")) + "." for a, b, _ in spans]
         return Written(text[:MAX_CHARS], subs, [(c.start, c.end) for _, _, c in spans],
                        [c.kind for _, _, c in spans])
+
+    def style(self, clause_text: str) -> str:
+        """A clause's text as written into the instruction (v2 writes it as it is)."""
+        return clause_text
 
     def _room_at(self, clause: Clause, route: Route) -> int:
         for leg in route.legs:
