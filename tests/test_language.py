@@ -167,6 +167,6 @@ def test_turn_strength_thresholds() -> None:
 
 
 def test_make_writer_rejects_unknown_version() -> None:
-    """Only versions 1 and 2 exist; the error lists them."""
-    with pytest.raises(ValueError, match=r"\(1, 2\)"):
-        make_writer(generate_house(1), np.random.default_rng(0), version=3)
+    """Only versions 1, 2 and 3 exist; the error lists them."""
+    with pytest.raises(ValueError, match=r"\(1, 2, 3\)"):
+        make_writer(generate_house(1), np.random.default_rng(0), version=4)

@@ -130,13 +130,13 @@ def test_house_cache_evicts_least_recent() -> None:
 
 
 def test_split_names_carry_the_generator_version() -> None:
-    """'val_unseen@v1' is version 1, a bare name the current one (2); others are refused."""
+    """'val_unseen@v1' is version 1, a bare name the current one (2); unknown versions are refused."""
     from vlnce_gym.episodes.splits import parse_split
 
     assert parse_split("val_unseen@v1") == ("val_unseen", 1)
     assert parse_split("val_unseen") == ("val_unseen", 2) == parse_split("val_unseen@v2")
     assert get_split("test@v1") is SPLITS["test"]
-    for bad in ("val_unseen@v3", "val_unseen@latest"):
+    for bad in ("val_unseen@v4", "val_unseen@latest"):
         with pytest.raises(ValueError, match="val_unseen@v1"):
             EpisodeSource(bad)
     assert EpisodeSource("val_unseen@v1")[0].scene_id == "procedural/house_10000"

@@ -70,7 +70,7 @@ OBJECT_NAMES = _grow(v2.OBJECT_NAMES, {
     "armchair": ("club chair", "upholstered chair", "comfy chair", "reading chair",
                  "padded chair"),
     "coffee table": ("centre table", "center table", "lounge table", "tea table", "sofa table"),
-    "tv": ("telly", "television set", "screen", "tv monitor", "big screen"),
+    "tv": ("telly", "television set", "screen", "tv monitor", "telly set"),
     "table": ("dining set", "eating table", "breakfast table", "table and chairs",
               "family table"),
     "chair": ("plain chair", "straight chair", "single chair",
