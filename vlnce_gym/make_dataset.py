@@ -40,7 +40,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", required=True, help="output .json.gz path")
     p.add_argument("--episodes", type=int, default=None, help="first N episodes (default: all)")
     p.add_argument("--version", type=int, default=CURRENT_VERSION, choices=GENERATOR_VERSIONS,
-                   help="instruction generator version (1: templates, 2: R2R-like English)")
+                   help="instruction generator version (1: templates, 2: R2R-like English, 3: v2 with far more words)")
     args = p.parse_args(argv)
     source = EpisodeSource(args.split, version=args.version)
     n = min(args.episodes or len(source), len(source))

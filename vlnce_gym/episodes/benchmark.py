@@ -5,8 +5,11 @@ files (floats rounded to 0.1 mm) with ``MANIFEST.json``: each file's SHA-256, an
 of every episode of every split (train included) and of every house, for versions 1 and 2.
 A test regenerates a few houses and episodes and compares them with these hashes, so a change
 to the scene or instruction generator cannot silently change the benchmark.
+``data/procedural-v3/`` ships generator version 3's evaluation splits the same way, with their
+own manifest (v3 file checksums and v3 episode hashes); v2 stays the benchmark.
 
     python -m scripts.freeze_benchmark      # rewrites the files and the manifest (a new version!)
+    python -m scripts.freeze_benchmark --version 3
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from vlnce_gym.scene.house import House
 
 DATA_DIR = Path(__file__).parent / "data"
 FROZEN_VERSION = 2
+SHIPPED_VERSIONS = (2, 3)  # generator versions whose evaluation splits ship as files
 FROZEN_DIR = DATA_DIR / f"procedural-v{FROZEN_VERSION}"
 MANIFEST = FROZEN_DIR / "MANIFEST.json"
 SHIPPED_SPLITS = ("val_seen", "val_unseen", "test")
@@ -64,34 +68,46 @@ def file_sha256(path: str | Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def load_manifest() -> dict:
-    """The manifest of the frozen benchmark.
+def shipped_dir(version: int = FROZEN_VERSION) -> Path:
+    """The folder of a generator version's shipped splits ('.../data/procedural-v3').
+
+    Raises:
+        ValueError: The version ships no split files.
+    """
+    if version not in SHIPPED_VERSIONS:
+        raise ValueError(f"generator version {version!r} ships no split files; shipped: {SHIPPED_VERSIONS}.")
+    return DATA_DIR / f"procedural-v{version}"
+
+
+def load_manifest(version: int = FROZEN_VERSION) -> dict:
+    """The manifest of the frozen benchmark (or of another shipped version's files).
 
     Raises:
         FileNotFoundError: The manifest is missing (regenerate with scripts/freeze_benchmark.py).
     """
-    if not MANIFEST.exists():
-        raise FileNotFoundError(f"{MANIFEST} is missing; write it with "
-                                "`python -m scripts.freeze_benchmark`.")
-    return json.loads(MANIFEST.read_text())
+    manifest = shipped_dir(version) / "MANIFEST.json"
+    if not manifest.exists():
+        raise FileNotFoundError(f"{manifest} is missing; write it with "
+                                f"`python -m scripts.freeze_benchmark --version {version}`.")
+    return json.loads(manifest.read_text())
 
 
-def frozen_split_path(split: str) -> Path:
-    """The shipped v2 json.gz file of an evaluation split ('val_unseen' -> .../val_unseen.json.gz)."""
+def frozen_split_path(split: str, version: int = FROZEN_VERSION) -> Path:
+    """The shipped json.gz file of an evaluation split ('val_unseen' -> .../val_unseen.json.gz)."""
     if split not in SHIPPED_SPLITS:
         raise ValueError(f"no shipped file for split {split!r}; shipped: {SHIPPED_SPLITS} "
                          "(train is generated on demand and checked by its hashes).")
-    return FROZEN_DIR / f"{split}.json.gz"
+    return shipped_dir(version) / f"{split}.json.gz"
 
 
-def verify_frozen_split(split: str) -> list[Episode]:
-    """Read a shipped split after checking its SHA-256 against the manifest.
+def verify_frozen_split(split: str, version: int = FROZEN_VERSION) -> list[Episode]:
+    """Read a shipped split after checking its SHA-256 against the manifest of its version.
 
     Raises:
         ValueError: The file's checksum differs from the manifest's (the file was changed).
     """
-    path = frozen_split_path(split)
-    expected = load_manifest()["files"][path.name]["sha256"]
+    path = frozen_split_path(split) if version == FROZEN_VERSION else frozen_split_path(split, version)
+    expected = load_manifest(version)["files"][path.name]["sha256"]
     got = file_sha256(path)
     if got != expected:
         raise ValueError(f"{path} has SHA-256 {got[:12]}..., the manifest says {expected[:12]}...; "

@@ -59,10 +59,10 @@ def sample_episode(
     The goal stands next to a landmark object; the start lies 5-20 m away by geodesic distance
     and 1-4 room changes away. The reference path is the taut shortest path resampled every
     0.25 m, and the instruction describes it. ``version`` picks the instruction generator (1:
-    templates, 2: R2R-like English); every draw that places the route comes before the writer's,
-    so both versions give the same start, goal and path. The scene id names the version.
-    Version 1 episodes carry token ids under the v1 word vocabulary; version 2 leaves
-    ``instruction_tokens`` empty (tokenize the text with :mod:`vlnce_gym.tokenizer`).
+    templates, 2: R2R-like English, 3: v2 with far more words); every draw that places the route
+    comes before the writer's, so every version gives the same start, goal and path. The scene
+    id names the version. Version 1 episodes carry token ids under the v1 word vocabulary;
+    versions 2 and 3 leave ``instruction_tokens`` empty (tokenize with :mod:`vlnce_gym.tokenizer`).
 
     Raises:
         RuntimeError: No valid start/goal pair after ``tries`` attempts.

@@ -4,8 +4,8 @@ Episode ``i`` of a split lives in house ``seeds[i % H]`` (episodes interleave ac
 any prefix of a split covers many houses) and is generated from the seeded tuple
 (split salt, house seed, i // H): the same split and index always give the same episode.
 
-A split name may carry the instruction generator version, ``"val_unseen@v1"``; a bare name
-(``"val_unseen"``) means the current version. Versions share houses and routes and differ in
+A split name may carry the instruction generator version, ``"val_unseen@v1"`` or
+``"val_unseen@v3"``; a bare name (``"val_unseen"``) means the current version (2). Versions share houses and routes and differ in
 instructions and in the version written into scene ids (``procedural-v2/house_N``).
 """
 
@@ -102,7 +102,7 @@ class EpisodeSource:
                  version: int | None = None) -> None:
         """Open a procedural split, or an R2R-VLNCE json.gz file when ``dataset_path`` is set.
 
-        ``version`` (1 or 2) overrides the generator version of the split name.
+        ``version`` (1, 2 or 3) overrides the generator version of the split name.
         """
         self.split = split
         self.version = parse_split(split)[1] if version is None else int(version)
