@@ -206,3 +206,15 @@ def test_generated_sample_meets_the_targets() -> None:
     assert 25 <= v3["mean_words"] <= 35
     assert v3["top_shape_share"] <= 0.02 and v3["top_clause_shape_share"] <= 0.02
     assert v3["landmarks"] >= 3.0
+
+
+def test_form_fits_the_observation_space(episodes) -> None:
+    """Capitalised, ends with '.', no doubled spaces, within the env's Text charset and length."""
+    from vlnce_gym.spaces import INSTRUCTION_CHARSET, MAX_INSTRUCTION_CHARS
+
+    for e in episodes:
+        t = e.instruction_text
+        assert t[0].isupper() and t.endswith(".") and "  " not in t and ".." not in t, t
+        assert set(t) <= set(INSTRUCTION_CHARSET) and len(t) <= MAX_INSTRUCTION_CHARS
+        assert e.instruction["instruction_tokens"] == []
+    assert len({e.instruction_text for e in episodes}) == len(episodes)
