@@ -198,8 +198,9 @@ def test_plurals_of_v3_names() -> None:
 
 
 def test_generated_sample_meets_the_targets() -> None:
-    """50 val_unseen routes x 40 writers (2,000 instructions): v3 uses 993 distinct words (v2 520),
-    mean 34.1 words, no sentence shape above 0.4%; the bounds leave a little room."""
+    """50 val_unseen routes x 40 writers (2,000 instructions): v3 uses 989 distinct words, 730 of
+    them five times or more (v2: 520 and 479), mean 34.1 words, no sentence shape above 0.4% nor
+    clause shape above 1.1%, 3.58 landmarks; the bounds leave a little room."""
     v3 = instruction_stats(generate(3, ["val_unseen"], 40, 50), _phrases(3))
     assert v3["instructions"] == 2000
     assert v3["distinct_words"] >= 950 and v3["distinct_words_5plus"] >= 650

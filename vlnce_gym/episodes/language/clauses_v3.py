@@ -142,7 +142,7 @@ class ClauseWriterV3(ClauseWriter):
             else:
                 imp = self.n.pick([f"with {thing} in front of you, {move}", f"facing {thing}, {move}",
                                    f"you start facing {thing}; {move}", f"you are facing {thing}. {move}",
-                                   f"you begin facing {thing}; {move}", f"right now you face {thing}. {move}",
+                                   f"you begin facing {thing}; {move}", f"you are now facing {thing}. {move}",
                                    f"you should be looking at {thing}; {move}"])
             out.append(Clause("start", imp, 0, 4))
         elif route.behind is not None and self.n.chance(0.1):
@@ -208,7 +208,7 @@ class ClauseWriterV3(ClauseWriter):
             imp = self.n.pick([f"{move} at {thing}", f"{walk} {self.n.pick(lex.UNTIL).format(x=thing)}, then {move}",
                                f"{move} when you get to {thing}", f"{move} by {thing}",
                                f"{move} once you reach {thing}", f"{move} as you come to {thing}",
-                               f"{move} just past {thing}", f"{move} right at {thing}"])
+                               f"{move} just past {thing}", f"{move} level with {thing}"])
         elif dist >= 2 and self.n.chance(0.7):
             m = metres(dist, self.rng)
             imp = self.n.pick([f"after {m}, {move}", f"{walk} {m} and {move}", f"{move} after {m}",

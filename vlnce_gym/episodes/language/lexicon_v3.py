@@ -77,12 +77,12 @@ OBJECT_NAMES = _grow(v2.OBJECT_NAMES, {
               "simple chair"),
     "office chair": ("task chair", "work chair", "spinning chair", "chair on wheels",
                      "wheeled chair"),
-    "fridge": ("refrigerator unit", "fridge unit", "cooler", "fridge-freezer"),
+    "fridge": ("refrigerator unit", "fridge unit", "fridge-freezer"),
     "stove": ("range cooker", "cook top", "oven range", "stove top", "hotplate"),
     "sink": ("hand basin", "wash-basin", "wash sink", "basin sink"),
     "counter": ("work surface", "bench top", "counter space", "kitchen worktop", "benchtop",
                 "work top"),
-    "toilet": ("toilet seat", "john", "throne", "wc pan"),
+    "toilet": ("toilet seat", "toilet pan"),
     "bathtub": ("bath", "soaking tub", "bath-tub", "tub"),
     "shower": ("shower booth", "shower area", "shower unit", "shower cabinet", "shower box"),
     "bed": ("bed frame", "sleeping bed", "mattress", "bed"),
@@ -94,7 +94,7 @@ OBJECT_NAMES = _grow(v2.OBJECT_NAMES, {
              "workdesk"),
     "bookshelf": ("book rack", "shelf unit", "book stand", "bookstand", "book cabinet",
                   "set of shelves"),
-    "cabinet": ("storage unit", "cupboard unit", "console", "hutch", "dresser", "buffet"),
+    "cabinet": ("storage unit", "cupboard unit", "console", "hutch", "buffet"),
     "plant": ("planter", "flower pot", "house plant", "leafy plant", "greenery", "potted tree",
               "pot with a plant"),
     "lamp": ("floor light", "lamp stand", "standing light", "light stand",
@@ -107,7 +107,7 @@ OBJECT_NAMES = _grow(v2.OBJECT_NAMES, {
                "washing appliance"),
     "dryer": ("drying machine", "clothes drier", "tumble drier", "laundry dryer"),
 })
-PLURALS = {**v2.PLURALS, "telly": "tellies", "john": "johns", "set of shelves": "sets of shelves",
+PLURALS = {**v2.PLURALS, "telly": "tellies", "set of shelves": "sets of shelves",
            "pot with a plant": "pots with plants",
            "table and chairs": "tables with chairs", "piece of art": "pieces of art",
            "chair on wheels": "chairs on wheels", "greenery": "plants"}
@@ -196,14 +196,14 @@ STOP_STATEMENTS = ("you'll be done {p} {g}", "you will be finished {p} {g}",
                    "look for {g}; that's the goal", "you are done once you reach {g}")
 GOAL_SPOTS = v2.GOAL_SPOTS + ("the spot on the floor", "the open space", "the empty space",
                               "the clear spot", "the little space", "the gap", "the open area")
-FILLERS = v2.FILLERS + ("",) * 200 + (
+FILLERS = tuple(f for f in v2.FILLERS if f != "right, ") + ("",) * 200 + (
     "from here on, ", "continuing on, ", "once that's done, ", "having done that, ",
     "with that done, ", "when that's done, ", "following this, ", "moving along, ",
     "from this spot, ", "from that spot, ", "past that point, ", "beyond that, ",
     "further on, ", "further along, ", "a bit further, ", "later, ", "soon after, ",
     "shortly after, ", "right after that, ", "immediately after that, ", "straight after, ",
     "directly after that, ", "okay so ", "so then ", "alright so ", "now then, ", "well, ",
-    "right then, ", "moving on, ", "from this point, ", "from that point on, ",
+    "moving on, ", "from this point, ", "from that point on, ",
     "at this stage, ", "by now ", "lastly, ", "finally, ", "eventually ", "thereafter, ",
     "then, ", "next up, ", "the next step: ", "step two: ", "now that you're there, ",
     "good, ", "great, ", "perfect, ", "cool, ")
