@@ -1,6 +1,7 @@
 """Mesh-path benchmarks: the export round trip, nav-grid build time, raster speed, memory.
 
     python -m scripts.benchmark_mesh roundtrip --episodes 50 --work runs/mesh_rt
+    python -m scripts.benchmark_mesh roundtrip --episodes 50 --geometry plan --work runs/mesh_plan
     python -m scripts.benchmark_mesh navgrid --subdivide 4 --episode-index 1 --work runs/mesh_big
     python -m scripts.benchmark_mesh views --resolution 224 --work runs/mesh_rt
     python -m scripts.benchmark_mesh twostorey --work runs/two_storey
@@ -8,7 +9,9 @@
 ``roundtrip`` exports the first N val_unseen episodes (vlnce-export-scenes), runs the env's
 shortest-path oracle through the procedural path and through the mesh path (dataset file +
 scenes_dir, rendering on) and compares NE / SPL / nDTW per episode (exact DTW on both sides,
-against the same dense reference). Each command prints one JSON line, peak memory included.
+against the same dense reference); ``--geometry plan`` exports the houses as their occupancy
+grids see them, which isolates the mesh path from the drawn-vs-plan geometry. Each command
+prints one JSON line, peak memory included.
 """
 
 from __future__ import annotations
@@ -47,7 +50,7 @@ def roundtrip(args) -> dict:
 
     work = Path(args.work)
     t = time.perf_counter()
-    res = export("val_unseen", args.episodes, work)
+    res = export("val_unseen", args.episodes, work, geometry=args.geometry)
     export_s = time.perf_counter() - t
     kw = {
         "render": not args.no_render,
@@ -67,6 +70,7 @@ def roundtrip(args) -> dict:
     run_s = time.perf_counter() - t
     out = {
         "episodes": len(rows),
+        "geometry": args.geometry,
         "export_s": round(export_s, 1),
         "run_s": round(run_s, 1),
         "sr_procedural": float(np.mean([r["sr"][0] for r in rows])),
@@ -216,6 +220,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--glb", default=None, help="views: render this mesh file instead")
     p.add_argument("--no-render", action="store_true")
+    p.add_argument(
+        "--geometry",
+        default="visual",
+        choices=("visual", "plan"),
+        help="roundtrip: export as drawn, or as the occupancy grid sees the house",
+    )
     p.add_argument("--no-semantic", action="store_true", help="views: SAPIEN's file loader path")
     args = p.parse_args(argv)
     out = {"roundtrip": roundtrip, "navgrid": navgrid, "views": views, "twostorey": twostorey}[

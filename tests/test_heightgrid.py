@@ -64,6 +64,25 @@ def test_floor_box_and_table_top() -> None:
     assert labels[hf.node_at((3.0, 3.0, 0.75))] != labels[hf.node_at((0.5, 0.5, 0.0))]
 
 
+def test_tall_box_blocks_the_cells_whose_centres_it_covers() -> None:
+    """A box taller than the headroom band, its sides 1.1 cm past rows of cell centres.
+
+    Only its side faces lie in the band (0.2, 1.5) m, so they alone block: the blocked cells are
+    those whose centres lie inside the box, as the procedural grid rasterises a footprint (the
+    samples at the ends of the front and back faces used to block a column beside the box).
+    """
+    x0, y0, x1, y1 = 1.136, 1.07, 2.114, 1.427
+    hf = build_height_field(*merge(box(0, 0, -0.05, 4, 4, 0), box(x0, y0, 0, x1, y1, 1.9)))
+    walk, _, _ = project(hf, select_components(hf, [(0.5, 0.5, 0.0)]))  # not the box's inside
+    rows, cols = np.indices(walk.shape)
+    cx = hf.origin[0] + (cols + 0.5) * hf.resolution
+    cy = hf.origin[1] + (rows + 0.5) * hf.resolution
+    near = (cx > 0.5) & (cx < 3.5) & (cy > 0.5) & (cy < 3.5)
+    inside = (cx >= x0) & (cx <= x1) & (cy >= y0) & (cy <= y1)
+    assert inside.sum() == 19 * 8
+    assert np.array_equal(~walk[near], inside[near])
+
+
 def test_stairs_join_floors_only_under_max_climb() -> None:
     """0.15 m steps join the floor to a 1.2 m landing; 0.3 m steps do not."""
     floor = box(0, 0, -0.05, 3, 2, 0)

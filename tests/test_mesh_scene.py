@@ -93,9 +93,10 @@ def test_exported_files(exported) -> None:
 
 
 def test_mesh_grid_matches_the_procedural_grid(exported) -> None:
-    """The export's walkable grid covers >= 95% of the procedural free cells, adds almost none.
+    """The export's free cells agree with the procedural grid's but for under 1% each way.
 
-    Door jambs and furniture parts make it slightly tighter.
+    What remains is real geometry the plan's rectangles do not follow: door jambs and paintings
+    (mesh tighter), round plants and lamps, chairs around tables (plan tighter).
     """
     e = read_dataset(exported["episodes"]).episodes[0]
     house = generate_house(int(e.info["source_scene_id"].rsplit("_", 1)[1]))
@@ -104,10 +105,31 @@ def test_mesh_grid_matches_the_procedural_grid(exported) -> None:
     proc = house.grid(0.18)
     xy = proc.to_world(np.argwhere(proc.free))
     inside = mesh.is_free(xy)
-    assert inside.mean() >= 0.95
+    assert inside.mean() >= 0.99
     extra = mesh.to_world(np.argwhere(mesh.free))
     assert (~proc.is_free(extra)).mean() < 0.01
     assert np.nanmax(np.abs(mesh.floor_height[mesh.free])) <= 0.011  # rugs are 1 cm thick
+
+
+def test_plan_geometry_export_gives_the_procedural_grid_exactly(tmp_path) -> None:
+    """Exported as the plan sees it, the mesh's free cells are the procedural grid's, one for one.
+
+    The footprint boxes' sides lie off the cell lattice, so this holds only if the height grid
+    blocks exactly the cells whose centres a box covers (as ``build_grid`` does).
+    """
+    res = export("val_unseen", 1, tmp_path, geometry="plan")
+    e = read_dataset(res["episodes"]).episodes[0]
+    house = generate_house(int(e.info["source_scene_id"].rsplit("_", 1)[1]))
+    path = resolve_scene_path(e.scene_id, res["scenes_dir"])
+    mesh = MeshScene(e.scene_id, path, "z", anchors=[e.start_position]).grid(0.18)
+    proc = house.grid(0.18)
+    cells = np.argwhere(np.ones(proc.shape, dtype=bool))
+    on_mesh = mesh.is_free(proc.to_world(cells)).reshape(proc.shape)
+    assert proc.free.sum() > 10_000
+    assert np.array_equal(on_mesh, proc.free)
+    assert mesh.free.sum() == proc.free.sum()
+    with pytest.raises(ValueError, match="geometry must be one of visual, plan"):
+        export("val_unseen", 1, tmp_path / "bad", geometry="boxes")
 
 
 def test_env_runs_exported_episodes(exported, tmp_path) -> None:

@@ -24,16 +24,28 @@ def scan_name(seed: int) -> str:
     return f"house{seed:05d}"
 
 
-def export(split: str, episodes: int | None, out: str | Path, subdivide: int = 0) -> dict:
-    """Export the first ``episodes`` episodes of a split and their houses; returns the paths."""
+def export(
+    split: str,
+    episodes: int | None,
+    out: str | Path,
+    subdivide: int = 0,
+    geometry: str = "visual",
+) -> dict:
+    """Export the first ``episodes`` episodes of a split and their houses; returns the paths.
+
+    ``geometry``: "visual" (as drawn) or "plan" (as the occupancy grid sees the house; see
+    :mod:`vlnce_gym.scene.export`).
+    """
     from tqdm import tqdm
 
     from vlnce_gym.episodes.instructions import VOCAB
     from vlnce_gym.episodes.r2r import write_dataset
     from vlnce_gym.episodes.splits import EpisodeSource
-    from vlnce_gym.scene.export import export_house
+    from vlnce_gym.scene.export import GEOMETRIES, export_house
     from vlnce_gym.scene.house import seed_from_scene_id
 
+    if geometry not in GEOMETRIES:
+        raise ValueError(f"geometry must be one of {', '.join(GEOMETRIES)}, got {geometry!r}.")
     out = Path(out)
     source = EpisodeSource(split)
     n = min(episodes or len(source), len(source))
@@ -44,7 +56,11 @@ def export(split: str, episodes: int | None, out: str | Path, subdivide: int = 0
         scan = scan_name(seed)
         if seed not in done:
             export_house(
-                source.houses.get(seed), out / "scene_datasets" / "mp3d" / scan, scan, subdivide
+                source.houses.get(seed),
+                out / "scene_datasets" / "mp3d" / scan,
+                scan,
+                subdivide,
+                geometry,
             )
             done.add(seed)
         eps.append(
@@ -77,10 +93,17 @@ def main(argv: list[str] | None = None) -> int:
         default=0,
         help="split each triangle into 4**N (bigger meshes for benchmarks)",
     )
+    p.add_argument(
+        "--geometry",
+        default="visual",
+        choices=("visual", "plan"),
+        help="visual: as drawn; plan: as the occupancy grid sees it (footprint boxes, no wall "
+        "hangings or door jambs), to check that the mesh path reproduces the procedural one",
+    )
     args = p.parse_args(argv)
     if args.subdivide < 0 or (args.episodes is not None and args.episodes < 1):
         p.error("--subdivide must be >= 0 and --episodes >= 1.")
-    res = export(args.split, args.episodes, args.out, args.subdivide)
+    res = export(args.split, args.episodes, args.out, args.subdivide, args.geometry)
     print(f"wrote {res['count']} episodes in {res['houses']} houses")
     for k in ("episodes", "gt", "scenes_dir"):
         print(f"  {k:10s} {res[k]}")

@@ -31,7 +31,7 @@ AGENT_HEIGHT = 1.5  # habitat navmesh defaults
 MAX_CLIMB = 0.2
 MAX_SLOPE_DEG = 45.0
 CEILING_LOOKUP = 5.0  # metres above the head searched for a ceiling (indoor surfaces have one)
-_CACHE_VERSION = 2
+_CACHE_VERSION = 3
 _SPAN = 1.0e4  # key = cell * _SPAN + (z - zmin); heights span less than this
 _NEIGHBOURS = ((0, 1), (1, 0), (1, 1), (1, -1))  # half of the 8-neighbourhood (edges undirected)
 
@@ -88,7 +88,6 @@ def sample_surface(
     vertices: np.ndarray,
     faces: np.ndarray,
     spacing: float,
-    max_slope_deg: float = MAX_SLOPE_DEG,
     chunk: int = 2_000_000,
     shift: float = 0.0,
 ):
@@ -103,14 +102,12 @@ def sample_surface(
     still marks a continuous row.
 
     Returns:
-        (points (P, 3), walkable (P,) bool).
+        (points (P, 3), face (P,): the index in ``faces`` of each point's triangle).
     """
     tri = vertices[faces].astype(np.float64)  # (T, 3, 3)
     normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    norm = np.linalg.norm(normal, axis=1)
-    ok = norm > 1e-12
-    tri, normal, norm = tri[ok], normal[ok], norm[ok]
-    walk = np.abs(normal[:, 2]) / norm >= math.cos(math.radians(max_slope_deg))
+    ok = np.flatnonzero(np.linalg.norm(normal, axis=1) > 1e-12)
+    tri, normal = tri[ok], normal[ok]
     horiz = np.linalg.norm(normal[:, :2], axis=1)
     nudge = np.zeros_like(normal)
     steep = horiz > 1e-9
@@ -125,7 +122,7 @@ def sample_surface(
     n1 = np.maximum(1, np.ceil(np.linalg.norm(e1, axis=1) / spacing)).astype(np.int64)
     n2 = np.maximum(1, np.ceil(np.linalg.norm(e2, axis=1) / spacing)).astype(np.int64)
     counts = (n1 + 1) * (n2 + 1)
-    pts, flags = [], []
+    pts, owners = [], []
     bounds = np.searchsorted(np.cumsum(counts), np.arange(chunk, counts.sum() + chunk, chunk))
     lo = 0
     for hi in np.unique(np.append(bounds, len(tri))):
@@ -144,10 +141,10 @@ def sample_surface(
         g = sel[owner]
         p = a[g] + (i / m1)[:, None] * e1[g] + (j / m2)[:, None] * e2[g] + nudge[g]
         pts.append(p)
-        flags.append(walk[g])
+        owners.append(ok[g])
     if not pts:
-        return np.zeros((0, 3)), np.zeros(0, dtype=bool)
-    return np.concatenate(pts), np.concatenate(flags)
+        return np.zeros((0, 3)), np.zeros(0, dtype=np.int64)
+    return np.concatenate(pts), np.concatenate(owners)
 
 
 def sample_centres(
@@ -206,6 +203,43 @@ def sample_centres(
     return np.concatenate(cells), np.concatenate(zs)
 
 
+def steep_cells(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    origin,
+    resolution: float,
+    shape: tuple[int, int],
+):
+    """The cells whose centres lie just behind steep triangles, with the height of each sample.
+
+    Points on each triangle (:func:`sample_surface`, under a cell apart) are moved half a cell
+    into the solid; a point marks its cell when the cell centre lies within the triangle's span
+    across its normal (the point's own cell can hold a centre beside the triangle's end). So a
+    face marks the first row of centres behind it and no centre past its sides: a box marks the
+    cells whose centres it covers, as :func:`~vlnce_gym.navigation.grid.build_grid` rasterises a
+    rectangle.
+
+    Returns:
+        (flat cell index (P,), z (P,)).
+    """
+    h, w = shape
+    pts, owner = sample_surface(vertices, faces, resolution / math.sqrt(2), shift=resolution / 2)
+    col = np.clip(np.floor((pts[:, 0] - origin[0]) / resolution), 0, w - 1).astype(np.int64)
+    row = np.clip(np.floor((pts[:, 1] - origin[1]) / resolution), 0, h - 1).astype(np.int64)
+    tri = vertices[faces].astype(np.float64)
+    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])[:, :2]
+    length = np.linalg.norm(normal, axis=1)
+    along = np.stack([-normal[:, 1], normal[:, 0]], axis=1) / np.maximum(length, 1e-30)[:, None]
+    span = np.einsum("tkd,td->tk", tri[:, :, :2], along)  # each corner's place across the normal
+    lo, hi = span.min(axis=1) - 1e-6, span.max(axis=1) + 1e-6
+    centre = np.stack(
+        [origin[0] + (col + 0.5) * resolution, origin[1] + (row + 0.5) * resolution], axis=1
+    )
+    t = np.einsum("pd,pd->p", centre, along[owner])
+    keep = (length[owner] <= 1e-9) | ((t >= lo[owner]) & (t <= hi[owner]))
+    return (row * w + col)[keep], pts[keep, 2]
+
+
 def build_height_field(
     vertices: np.ndarray,
     faces: np.ndarray,
@@ -234,14 +268,10 @@ def build_height_field(
     flat = np.abs(normal[:, 2]) / norm >= math.cos(math.radians(max_slope_deg))
     # Walkable-sloped faces: the cell centres they cover; steep faces: points half a cell behind.
     wcell, wz = sample_centres(vertices, faces[flat], origin, resolution, (h, w))
-    pts, _ = sample_surface(
-        vertices, faces[~flat], resolution / math.sqrt(2), 90.0, shift=resolution / 2
-    )
-    col = np.clip(np.floor((pts[:, 0] - origin[0]) / resolution), 0, w - 1).astype(np.int64)
-    row = np.clip(np.floor((pts[:, 1] - origin[1]) / resolution), 0, h - 1).astype(np.int64)
-    cell = np.concatenate([wcell, row * w + col])
-    allz = np.concatenate([wz, pts[:, 2]])
-    walk = np.concatenate([np.ones(len(wcell), bool), np.zeros(len(pts), bool)])
+    scell, sz = steep_cells(vertices, faces[~flat], origin, resolution, (h, w))
+    cell = np.concatenate([wcell, scell])
+    allz = np.concatenate([wz, sz])
+    walk = np.concatenate([np.ones(len(wcell), bool), np.zeros(len(scell), bool)])
     zmin = float(lo[2]) - 1.0
     key = np.sort(cell * _SPAN + (allz - zmin))
     # Candidate floors: the highest walkable point of each (cell, 5 cm height bin).

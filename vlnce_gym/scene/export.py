@@ -10,6 +10,12 @@
 - ``<scan>_objects.json``: our own list (category, position, doors with their wall axis).
 
 ``subdivide`` splits every triangle into 4**subdivide (mesh-size benchmarks).
+
+``geometry="plan"`` writes the house as its occupancy grid sees it instead of as it is drawn:
+each blocking piece is one box over its footprint (as tall as the piece), wall hangings and door
+jambs are left out. The mesh path must then reproduce the procedural path exactly, which checks
+the mesh path itself; the drawn geometry (``"visual"``, the default) differs from the plan's
+rectangles where pieces are round, hung on walls or not box-shaped.
 """
 
 from __future__ import annotations
@@ -26,9 +32,32 @@ from vlnce_gym.scene.meshes import MeshBatch
 from vlnce_gym.scene.semantics import MPCAT40, OURS_TO_MPCAT40, write_house_file, write_semantic_ply
 
 
-def house_parts(house: House):
-    """(name, category, object_id, MeshBatch) of every piece of a house, object ids from 1."""
-    parts = [("walls", "wall", _walls_batch(house)), ("doors", "door", _door_batch(house))]
+GEOMETRIES = ("visual", "plan")
+PLAN_COLOR = (0.6, 0.6, 0.6)
+
+
+def _plan_batch(obj) -> MeshBatch:
+    """One box over a piece's footprint, as tall as the piece."""
+    x0, y0, x1, y1 = obj.footprint
+    h = obj.furniture.height
+    b = MeshBatch()
+    b.add_box(
+        [(x1 - x0) / 2, (y1 - y0) / 2, h / 2], [(x0 + x1) / 2, (y0 + y1) / 2, h / 2], PLAN_COLOR
+    )
+    return b
+
+
+def house_parts(house: House, geometry: str = "visual"):
+    """(name, category, object_id, MeshBatch) of every piece of a house, object ids from 1.
+
+    ``geometry="plan"``: blocking pieces as footprint boxes, no wall hangings or door jambs.
+    """
+    if geometry not in GEOMETRIES:
+        raise ValueError(f"geometry must be one of {', '.join(GEOMETRIES)}, got {geometry!r}.")
+    plan = geometry == "plan"
+    parts = [("walls", "wall", _walls_batch(house))]
+    if not plan:
+        parts.append(("doors", "door", _door_batch(house)))
     for room in house.rooms:
         b = MeshBatch()
         b.add_box(
@@ -46,7 +75,10 @@ def house_parts(house: House):
     )
     parts.append(("ceiling", "ceiling", ceiling))
     for obj in house.objects:
-        parts.append((f"{obj.category}_{obj.object_id}", obj.category, _furniture_batch(obj)))
+        if plan and obj.furniture.mount == "wall_hung":
+            continue
+        batch = _plan_batch(obj) if plan and obj.blocks else _furniture_batch(obj)
+        parts.append((f"{obj.category}_{obj.object_id}", obj.category, batch))
     return [(name, cat, i + 1, batch) for i, (name, cat, batch) in enumerate(parts)]
 
 
@@ -64,7 +96,11 @@ def _subdivide(v: np.ndarray, t: np.ndarray, times: int):
 
 
 def export_house(
-    house: House, scan_dir: str | Path, scan: str | None = None, subdivide: int = 0
+    house: House,
+    scan_dir: str | Path,
+    scan: str | None = None,
+    subdivide: int = 0,
+    geometry: str = "visual",
 ) -> Path:
     """Write a house's scene folder (see the module docstring); returns the GLB path."""
     import trimesh
@@ -78,7 +114,7 @@ def export_house(
     sem_v, sem_t, sem_obj, sem_col = [], [], [], []
     base = 0
     objects = []
-    for name, category, oid, batch in house_parts(house):
+    for name, category, oid, batch in house_parts(house, geometry):
         for k, (color, v, t, _n) in enumerate(batch.meshes()):
             v, t = _subdivide(v.astype(np.float64), t.astype(np.int64), subdivide)
             mesh = trimesh.Trimesh(v, t, process=False)
