@@ -40,7 +40,7 @@ CSS = """body{font-family:sans-serif;margin:1.5em;max-width:1400px;color:#222}
 table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #bbb;padding:3px 7px;text-align:right}
 th{background:#eee}td:first-child,th:first-child{text-align:left}.agent{border-top:2px solid #888;margin-top:1.5em}
 img{max-width:100%;image-rendering:auto}figure{display:inline-block;margin:4px 12px 4px 0}.strip{display:block;margin:2px 0 8px}
-.ok{color:#070}.bad{color:#a00}pre{white-space:pre-wrap;background:#f6f6f6;padding:6px;font-size:85%}
+.ok{color:#070}.bad{color:#a00}.note{color:#666}pre{white-space:pre-wrap;background:#f6f6f6;padding:6px;font-size:85%}
 .instr{font-size:110%;background:#f3f7ff;padding:8px;border-left:4px solid #36c}
 .row{display:flex;gap:14px;align-items:flex-start}.mapcol{flex:0 0 44%}.steps{flex:1;min-width:0}
 .steps div{font-size:85%;color:#444}
@@ -163,18 +163,23 @@ def _agent_section(agent: str, run: Path, record: dict, index: int, img: Path, s
         trace = json.loads((run / record["trace"]).read_text())
     episode = source[index]
     poses = np.asarray(record.get("poses") or [[*p, 0.0] for p in record["path"]], dtype=float)
-    top = draw_topdown(source.house_of(episode), episode, np.asarray(record["path"]), poses[-1], None,
-                       step_poses=poses, offered=record.get("offered"), actions=record.get("actions"),
-                       cognitive_map=(trace or {}).get("cognitive_map"), object_labels=True, legend=True,
-                       scale=MAP_SCALE)
-    map_name = f"{index:05d}_{slug}_map.png"
-    _save(top, img / map_name)
+    house = source.plan_of(episode)
+    if house is None:  # a mesh scene has no room plan to draw
+        map_html = (f"<p class='note'>no top-down map: {html.escape(str(episode.scene_id))} is a mesh "
+                    "scene (no room plan)</p>")
+    else:
+        top = draw_topdown(house, episode, np.asarray(record["path"]), poses[-1], None,
+                           step_poses=poses, offered=record.get("offered"), actions=record.get("actions"),
+                           cognitive_map=(trace or {}).get("cognitive_map"), object_labels=True,
+                           legend=True, scale=MAP_SCALE)
+        map_name = f"{index:05d}_{slug}_map.png"
+        _save(top, img / map_name)
+        map_html = f"<img class='map' src='img/{map_name}' alt='map {html.escape(agent)}'>"
     metrics = " ".join(f"{h}={record[k]:.2f}" for k, h, _ in COLUMNS[:8] if k in record)
     ok = "ok" if record.get("sr") else "bad"
     out = [f"<div class='agent'><h3>{html.escape(agent)} <span class='{ok}'>"
            f"{'success' if record.get('sr') else 'failure'}</span></h3><p>{html.escape(metrics)}</p>",
-           f"<div class='row'><div class='mapcol'><img class='map' src='img/{map_name}' "
-           f"alt='map {html.escape(agent)}'></div><div class='steps'>"]
+           f"<div class='row'><div class='mapcol'>{map_html}</div><div class='steps'>"]
     if replay is not None:
         strips, matched = replay.strips(record)
         if not matched:
@@ -240,10 +245,14 @@ def write_pictures(img: str | Path, summaries: list[dict], records: dict, source
     for i in indices:
         ep = source[i]
         length[i] = plots.length_bin(ep.geodesic_distance)
-        rooms[i] = min(plots.MAX_ROOMS, rooms_on_route(ep, source.house_of(ep))) - 1
+        house = source.plan_of(ep)
+        if house is not None:  # mesh scenes have no rooms to count
+            rooms[i] = min(plots.MAX_ROOMS, rooms_on_route(ep, house)) - 1
+    unplanned = len(indices) - len(rooms)
     out = [("sr_spl.png", "SR and SPL per agent, 95% bootstrap intervals"),
            ("sr_by_length.png", "SR by route length (geodesic start-goal distance)"),
-           ("sr_by_rooms.png", "SR by rooms on the reference route")]
+           ("sr_by_rooms.png", "SR by rooms on the reference route"
+            + (f" ({unplanned} mesh-scene episodes left out: no room plan)" if unplanned else ""))]
     plots.bar_sr_spl(summaries, img / out[0][0], f"SR and SPL, 95% intervals{title}")
     plots.sr_by_bin(ok, length, plots.length_labels(), img / out[1][0], "route length", f"SR by route length{title}")
     plots.sr_by_bin(ok, rooms, plots.rooms_labels(), img / out[2][0], "rooms on the route", f"SR by rooms on the route{title}")

@@ -230,3 +230,23 @@ def test_report_without_matplotlib_says_how_to_get_the_pictures(report, tmp_path
     index = build_report(report.parents[1], tmp_path / "plain", episodes=0, strips=False, progress=False)
     text = index.read_text()
     assert "vlnce_gym[plots]" in text and "SR [95% CI]" in text and "<img" not in text
+
+
+def test_report_of_a_mesh_scene_run(tmp_path) -> None:
+    """A run on exported mesh scenes gets its pages: a note stands for the map (no room plan).
+
+    The rooms chart leaves the mesh episodes out and says so in its caption.
+    """
+    from vlnce_gym.export_scenes import export
+
+    res = export("val_unseen", 1, tmp_path / "export")
+    kw = {"render": False, "dataset_path": res["episodes"], "scenes_dir": res["scenes_dir"],
+          "nav_cache_dir": str(tmp_path / "cache")}
+    evaluate("forward", tmp_path / "run" / "forward", episodes=1, env_kwargs=kw, progress=False)
+    index = build_report(tmp_path / "run", tmp_path / "report", episodes=1, strips=False,
+                         progress=False)
+    page = (index.parent / "episode_00000.html").read_text()
+    assert "no top-down map: mp3d/house10000/house10000.glb is a mesh scene" in page
+    assert "_map.png" not in page
+    assert "1 mesh-scene episodes left out: no room plan" in index.read_text()
+    assert (index.parent / "img" / "sr_by_rooms.png").is_file()

@@ -153,6 +153,12 @@ class EpisodeSource:
         """Every episode of an episode file in one scene (none for procedural splits)."""
         return [e for e in (self._file or []) if e.scene_id == scene_id]
 
+    def plan_of(self, episode: Episode) -> House | None:
+        """The procedural house of an episode, or None for an episode in a mesh scene (no plan)."""
+        from vlnce_gym.scene.mesh_scene import is_mesh_scene
+
+        return None if is_mesh_scene(episode.scene_id) else self.house_of(episode)
+
     def house_of(self, episode: Episode) -> House:
         """The house an episode takes place in (the same house under every generator version)."""
         version, seed = parse_scene_id(episode.scene_id)
