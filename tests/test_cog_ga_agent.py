@@ -143,3 +143,22 @@ def test_ablation_script_variants_and_table(tmp_path):
     assert not built["(-) rationalization"].rationalization and not built["(-) cognitive map"].use_map
     text = table([("Cog-GA (full)", {"episodes": 2, "sr": 0.5, "osr": 1.0, "spl": 0.25, "llm_calls_per_step": 0.4}, 0.1)])
     assert "| Cog-GA (full) | 2 | 50.0 | 100.0 | 25.0 |" in text and text.rstrip().endswith("| 0.40 | 0.10 |")
+
+
+def test_warns_once_when_the_views_carry_no_semantics(env):
+    """Views without semantics (here render=False: all void) get one warning per agent."""
+    import warnings
+
+    agent = make_agent("cog-ga-rules", FAST)
+    bare = gym.make("VLNCE-Waypoint-v0", split="val_seen", render=False)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for i in range(2):
+            obs, info = bare.reset(options={"episode_index": i})
+            agent.reset(obs, info)
+        obs, info = env.reset(options={"episode_index": 0})
+        fresh = make_agent("cog-ga-rules", FAST)
+        fresh.reset(obs, info)  # rendered views carry semantics: no warning
+    said = [w for w in caught if "semantic views are all void" in str(w.message)]
+    assert len(said) == 1
+    bare.close()

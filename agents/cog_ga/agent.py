@@ -17,6 +17,7 @@ the shipped memory read-only (``reflection="frozen"``). Ablations: ``reflection=
 
 from __future__ import annotations
 
+import warnings
 from importlib import resources
 from pathlib import Path
 
@@ -92,6 +93,7 @@ class CogGAAgent(AgentBase):
         self.memory = self._load_memory(memory)
         self._trace: list[dict] = []
         self.map = CognitiveMap()
+        self._warned_semantics = False  # one warning per agent for views without semantics
 
     def _load_memory(self, memory: str | None) -> MemoryStream | None:
         if self.reflection == "off":
@@ -114,6 +116,13 @@ class CogGAAgent(AgentBase):
         self._instruction = obs["instruction"]
         self.processor.split(self._instruction)
         self.map = CognitiveMap()
+        semantic = obs.get("semantic")
+        if semantic is not None and not np.any(semantic) and not self._warned_semantics:
+            warnings.warn("cog-ga: the semantic views are all void (id 0), so the describer sees no "
+                          "objects or rooms: the scene carries no semantics (a mesh scene without "
+                          "<scan>_semantic.ply and <scan>.house) or the env does not render.",
+                          stacklevel=2)
+            self._warned_semantics = True
         here = self.describer.describe_here(obs)
         self.map.add_place(here.room, here.categories[:6])
         self._t = 0
