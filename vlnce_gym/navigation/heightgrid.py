@@ -1,7 +1,8 @@
 """Walkable surfaces of a triangle mesh as a multi-level height grid, like habitat's navmesh.
 
 The mesh (z-up) is sampled: walkable-sloped faces at the cell centres they cover, steep faces
-on a lattice finer than a cell, shifted half a cell into the solid. A cell holds a
+on a lattice finer than a cell, shifted half a cell into the solid, at the cell centres within
+their span (:func:`steep_cells`). A cell holds a
 *node* at height ``h`` where an upward-facing surface (slope under ``max_slope`` degrees) lies
 and no geometry occupies the band ``(h + max_climb, h + agent_height)`` above it (headroom).
 Nodes of one cell closer than ``max_climb`` merge into the highest. Two nodes of neighbouring
@@ -97,9 +98,8 @@ def sample_surface(
     the points ``a + i/n1 e1 + j/n2 e2`` (``i/n1 + j/n2 <= 1``, ``n = ceil(|e| / spacing)``), so a
     long sliver costs its length, not its length squared. Each point is moved ``shift`` metres
     against the horizontal part of its face's normal (into the solid): with half a cell, a
-    vertical face marks the cells whose centres lie behind it, so a box blocks the cells whose
-    centres it covers (the rule of the procedural houses' grids), and a one-sided scan wall
-    still marks a continuous row.
+    vertical face marks the cells whose centres lie just behind it (:func:`steep_cells` keeps
+    those within the face's span), and a one-sided scan wall still marks a continuous row.
 
     Returns:
         (points (P, 3), face (P,): the index in ``faces`` of each point's triangle).
