@@ -36,7 +36,7 @@ def test_every_action_is_the_models_choice(env):
         assert s["reason"] == "llm" and s["choice"] == s["action"] == action
         k = s["llm_choice"]  # the option the model picked is the action taken (0 = STOP)
         assert k == max(range(len(s["options"])), key=s["scores"]["llm"].__getitem__)
-        assert (k == 0) == (action == 0) and s["options"][0] == "STOP"
+        assert (k == 0) == (action == 0) and s["options"][0].startswith("STOP: Is ")
         valid = [i + 1 for i, c in enumerate(offered) if c is not None]
         assert len(s["options"]) == 1 + len(valid) and (k == 0 or valid[k - 1] == action)
     assert "Which option do you choose next?" in steps[0]["prompt"]

@@ -10,7 +10,7 @@ from agents.cog_ga.embeddings import HashEmbedder
 from agents.cog_ga.instruction import SubInstruction
 from agents.cog_ga.llm import make_llm
 from agents.cog_ga.planner import Planner
-from agents.cog_ga.planner_llm import ModelPlanner, PlannerInputs, here_text, option_of_action
+from agents.cog_ga.planner_llm import ModelPlanner, PlannerInputs, here_text, option_of_action, stop_text
 
 DESCS = [WaypointDescription(0, 1.0, 2.0, "Left", ["red sofa", "tv"], ["sofa", "tv"], {"sofa": 2.0}, "living room"),
          WaypointDescription(3, -1.0, 3.0, "Right", ["white fridge"], ["fridge"], {"fridge": 3.0}, "kitchen")]
@@ -38,6 +38,16 @@ def test_full_prompt_has_every_section_in_the_papers_formats():
     last = _inputs()
     last.sub.is_last = True
     assert "Current step (1 of 2, the last):" in last.prompt()
+
+
+def test_the_stop_option_says_where_the_agent_stands_against_the_target():
+    """STOP reads the step's target object at its distance (or its absence), and the room; no threshold."""
+    assert stop_text("kitchen", {"fridge": 1.24, "stove": 0.8}, "fridge") == "STOP: Is kitchen, the fridge 1.2 m away"
+    assert stop_text("hallway", {"rug": 1.0}, "fridge") == "STOP: Is hallway, no fridge in sight"
+    assert stop_text("unknown", {"rug": 3.0, "door": 0.5, "tv": 4.0}) == "STOP: Is unknown room, door 0.5 m, rug 3.0 m"
+    assert stop_text("bedroom", {}) == "STOP: Is bedroom, nothing near"
+    far = stop_text("kitchen", {"fridge": 6.0}, "fridge")
+    assert _inputs(stop=far).options()[0] == far and far.startswith("STOP")
 
 
 def test_ablated_sections_are_left_out():

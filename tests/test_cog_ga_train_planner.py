@@ -76,7 +76,7 @@ def test_collect_refuses_validation_splits(capsys):
 
 
 @pytest.mark.slow
-def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path):
+def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path, monkeypatch):
     data = tmp_path / "rows.jsonl"
     data.write_text("\n".join(json.dumps(dict(ROW, teacher=k % 3)) for k in range(3)) + "\n")
     args = ["train", "--data", str(data), "--work", str(tmp_path / "w"), "--epochs", "1", "--layers", "1",
@@ -108,6 +108,14 @@ def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path):
     assert train_planner.main(cached) == 0  # the training run's states are read, nothing is cached again
     assert sorted((tmp_path / "w" / "cache").iterdir()) == chunks and not (again / "cache").exists()
     assert json.loads((again / "calibration.json").read_text())["rows"] == 3
+    monkeypatch.setattr(train_planner, "SHIP_DIR", tmp_path / "ship")
+    assert train_planner.main(["ship", "--work", str(tmp_path / "w"), "--stop-bias", "1.25"]) == 0
+    shipped = load_file(str(tmp_path / "ship" / "score_head.safetensors"))
+    assert float(shipped["stop_bias"]) == 1.25 and torch_equal(shipped["weight"], head["weight"])
+
+
+def torch_equal(a, b) -> bool:
+    return bool((a == b).all())
 
 
 def test_shipped_adapter_loads_offline_and_changes_the_model():

@@ -34,7 +34,7 @@ from agents.cog_ga.llm.embedded import cache_root
 from agents.cog_ga.memory import MemoryStream, optimal_distance
 from agents.cog_ga.mentions import MentionFinder
 from agents.cog_ga.planner import Planner, PlannerWeights
-from agents.cog_ga.planner_llm import ModelPlanner, PlannerInputs, here_text
+from agents.cog_ga.planner_llm import ModelPlanner, PlannerInputs, here_text, stop_text
 
 REFLECTION_MODES = ("frozen", "online", "off")
 PLANNERS = ("model", "rules")
@@ -170,7 +170,8 @@ class CogGAAgent(AgentBase):
             history=self.map.history_chain(last=self.history_len, max_objects=3) if self.use_map else None,
             observations=self.map.observation_chain_short(limit=self.history_len) if self.use_map else None,
             memories=step["memories"][:1] if self.memory is not None else None,
-            visited=[bool(v > 0.5) for v in step["revisit"]] if self.use_map else None)
+            visited=[bool(v > 0.5) for v in step["revisit"]] if self.use_map else None,
+            stop=stop_text(step["here"].room, step["here"].object_depth, sub.what or ""))
 
     def rules_args(self, step: dict) -> dict:
         """The rules planner's arguments for a prepared step (the baseline, the fallback, DAgger)."""

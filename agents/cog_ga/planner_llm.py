@@ -42,6 +42,7 @@ class PlannerInputs:
     observations: str | None = None
     memories: list[str] | None = None
     visited: list[bool] | None = None
+    stop: str = prompts.PLANNER_STOP  # the STOP option's text (:func:`stop_text`)
 
     def prompt(self) -> str:
         """The planner prompt."""
@@ -50,7 +51,7 @@ class PlannerInputs:
 
     def options(self) -> list[str]:
         """STOP, then one line per candidate (option k = descriptions[k - 1])."""
-        out = [prompts.PLANNER_STOP]
+        out = [self.stop]
         for k, d in enumerate(self.descriptions):
             visited = prompts.PLANNER_VISITED if self.visited is not None and self.visited[k] else ""
             out.append(candidate_text(d, visited))
@@ -69,6 +70,24 @@ def here_text(room: str, object_depth: dict[str, float], limit: int = 4) -> str:
     near = sorted(object_depth.items(), key=lambda kv: kv[1])[:limit]
     see = ", ".join(f"{name} {d:.1f} m" for name, d in near) or "nothing"
     return prompts.PLANNER_HERE.format(room=room if room != "unknown" else "unknown room", objects=see)
+
+
+def stop_text(room: str, object_depth: dict[str, float], what: str = "", limit: int = 2) -> str:
+    """'STOP: Is kitchen, the fridge 1.2 m away': where the agent stands, against the step's target.
+
+    ``what`` is the current step's target object (the instruction processor's match); without
+    one, the nearest objects are named instead. No threshold is applied: the model reads the
+    distance and decides.
+    """
+    room = room if room != "unknown" else "unknown room"
+    if what:
+        d = object_depth.get(what)
+        target = (prompts.PLANNER_TARGET_SEEN.format(what=what, d=d) if d is not None
+                  else prompts.PLANNER_TARGET_UNSEEN.format(what=what))
+    else:
+        near = sorted(object_depth.items(), key=lambda kv: kv[1])[:limit]
+        target = ", ".join(f"{name} {d:.1f} m" for name, d in near) or "nothing near"
+    return prompts.PLANNER_STOP_HERE.format(room=room, target=target)
 
 
 def option_of_action(action: int, descriptions: list[WaypointDescription]) -> int | None:

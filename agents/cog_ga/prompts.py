@@ -52,6 +52,10 @@ PLANNER_EXPERIENCE = """Experience:
 PLANNER_HERE = "Here: Is {room}, See {objects}"
 PLANNER_QUESTION = "Which option do you choose next? STOP if you have arrived."
 PLANNER_STOP = "STOP"
+# the STOP option says where the agent stands, read against the current step's target object
+PLANNER_STOP_HERE = "STOP: Is {room}, {target}"
+PLANNER_TARGET_SEEN = "the {what} {d:.1f} m away"
+PLANNER_TARGET_UNSEEN = "no {what} in sight"
 PLANNER_CANDIDATE = "In {direction}, See {objects}, Is {room}{visited}"
 PLANNER_VISITED = " (visited)"
 # the embedded model (HF backend, "index" mode) reads the options and the answer number this way

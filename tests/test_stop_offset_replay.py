@@ -1,0 +1,45 @@
+"""scripts.stop_offset_replay: a larger STOP offset replayed on a recorded run's option scores."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import numpy as np
+
+import vlnce_gym  # noqa: F401
+from scripts import stop_offset_replay
+
+
+def _run(tmp_path):
+    """A recorded 2-step episode that never stopped: step 0 at the start, step 1 at the goal."""
+    env = gym.make("VLNCE-Waypoint-v0", split="val_unseen", render=False)
+    env.reset(options={"episode_index": 0})
+    st = env.unwrapped.state
+    start, goal = st.pose[:2], np.asarray(st.episode.goal_position[:2], float)
+    assert st.start_geodesic > 3.0
+    env.close()
+    run = tmp_path / "cog-ga"
+    (run / "traces").mkdir(parents=True)
+    rec = {"episode_index": 0, "sr": 0.0, "spl": 0.0, "steps": 2, "actions": [1, 1],
+           "poses": [[*start, 0.0], [*goal, 0.0], [*start, 0.0]]}
+    (run / "episodes.jsonl").write_text(json.dumps(rec) + "\n")
+    steps = [{"scores": {"llm": [-2.0, -1.0]}}, {"scores": {"llm": [-1.5, -1.0]}}]
+    (run / "traces" / "00000.json").write_text(json.dumps({"steps": steps}))
+    return run, float(np.linalg.norm(goal - start)), st.start_geodesic
+
+
+def test_a_larger_offset_stops_at_the_first_step_it_wins(tmp_path):
+    run, walked, geodesic = _run(tmp_path)
+    rows = {r["delta"]: r for r in stop_offset_replay.replay(run, "val_unseen", [0.0, 0.6, 1.2])}
+    assert (rows[0.0]["sr"], rows[0.0]["steps"]) == (0.0, 2)  # never stopped: the record as it is
+    assert (rows[0.6]["sr"], rows[0.6]["steps"]) == (1.0, 2)  # stops at the goal, step 1
+    assert abs(rows[0.6]["spl"] - geodesic / max(geodesic, walked)) < 1e-3
+    assert (rows[1.2]["sr"], rows[1.2]["steps"]) == (0.0, 1)  # stops at once, at the start
+
+
+def test_the_test_split_and_a_run_without_traces_are_refused(tmp_path, capsys):
+    assert stop_offset_replay.main([str(tmp_path), "--split", "test"]) == 2
+    assert "headline only" in capsys.readouterr().err
+    assert stop_offset_replay.main([str(tmp_path), "--split", "val_unseen"]) == 2
+    assert "no traces/ folder" in capsys.readouterr().err
