@@ -64,7 +64,7 @@ def test_collect_labels_train_steps_with_the_teacher(tmp_path):
     args = ["collect", "--episodes", "1", "--beta", "1", "--resolution", "32", "--out", str(out), "--quiet"]
     assert train_planner.main(args) == 0
     rows = [json.loads(line) for line in out.read_text().splitlines()]
-    assert rows and all(0 <= r["teacher"] < len(r["options"]) and r["options"][0] == "STOP" for r in rows)
+    assert rows and all(0 <= r["teacher"] < len(r["options"]) and r["options"][0].startswith("STOP: Is ") for r in rows)
     assert rows[-1]["teacher"] == 0 and all(r["teacher"] > 0 for r in rows[:-1])  # the teacher drove: STOP last
     assert train_planner.main(args) == 0
     assert len(out.read_text().splitlines()) == len(rows)  # resumed: the episode is not collected twice
