@@ -9,10 +9,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 FORBIDDEN = ("vlnce_gym.episodes.instructions", "vlnce_gym.episodes.language")
-# CMA still tokenizes with the v1 word vocabulary; its retraining on v2 switches it to
-# vlnce_gym.tokenizer (another branch). Strict: this fails once the import is gone, so the
-# exception is removed with it.
-PENDING = {"baselines/cma/obs.py": "CMA moves to vlnce_gym.tokenizer when it is retrained on v2"}
+# Files allowed to import the generator for now (strict xfail: an entry fails once its import is
+# gone, so it is removed with it). Empty: the CMA tokenizes with vlnce_gym.tokenizer.
+PENDING: dict[str, str] = {}
 
 
 def imported_modules(path: Path) -> set[str]:

@@ -144,7 +144,7 @@ def test_saved_checkpoint_reloads_to_identical_actions(tmp_path, env):
 def test_agent_takes_raw_observations_at_any_resolution(env):
     obs, info = env.reset(options={"episode_index": 240})
     agent = CMAAgent()  # the shipped checkpoint
-    assert DEFAULT_CHECKPOINT.is_file() and DEFAULT_CHECKPOINT.stat().st_size < 5e6
+    assert DEFAULT_CHECKPOINT.is_file() and DEFAULT_CHECKPOINT.stat().st_size < 20e6
     for scale in (1, 3):  # 16 px and 48 px views of the same panorama
         big = dict(obs)
         big["rgb"] = obs["rgb"].repeat(scale, 1).repeat(scale, 2)
@@ -329,3 +329,46 @@ def test_stop_weight_scales_the_loss_of_stop_states():
     assert fit["loss"] == pytest.approx(float((ce * w).sum() / w.sum()), rel=1e-4)
     plain = train_epochs(policy, data, opt, 1, 12, np.random.default_rng(0), progress=False)
     assert plain["loss"] == pytest.approx(float(ce.mean()), rel=1e-4) and plain["loss"] != fit["loss"]
+
+
+def test_instructions_become_wordpiece_ids_with_no_unknown_word():
+    """Words outside the v1 generator's vocabulary get real WordPiece ids, never [UNK]."""
+    from baselines.cma.obs import MAX_TOKENS, tokens, vocab_size
+    from vlnce_gym import tokenizer
+    from vlnce_gym.episodes.instructions import WORD_TO_ID
+
+    text = "Saunter past the chaise longue, then linger beside the credenza near the aquarium."
+    words = [w.strip(",.").lower() for w in text.split()]
+    assert {"saunter", "chaise", "longue", "linger", "credenza", "aquarium"}.isdisjoint(WORD_TO_ID)  # all v1-unknown
+    ids = tokens(text)
+    unk = tokenizer.load_tokenizer().unk_token_id
+    assert ids.shape == (MAX_TOKENS,) and ids.dtype == np.int64 and MAX_TOKENS == tokenizer.MAX_INSTRUCTION_TOKENS
+    assert unk not in ids and ids.max() < vocab_size() == 30522
+    assert np.array_equal(ids, tokenizer.encode_instruction(text))  # the env's TokenizeInstruction ids
+    assert tokenizer.decode(ids).replace(" ,", ",").replace(" .", ".") == text.lower()  # nothing lost
+    n = int((ids != 0).sum())
+    assert n > len(words) and ids[n:].sum() == 0  # [CLS] pieces [SEP], then padding
+
+
+def test_checkpoint_records_its_tokenizer_and_refuses_the_v1_vocabulary(tmp_path, samples):
+    """A saved policy names its tokenizer and reloads to the same logits; a v1-vocabulary file is refused."""
+    from baselines.cma.checkpoint import FORMAT
+    from baselines.cma.obs import TOKENIZER
+
+    torch.manual_seed(4)
+    policy = build_policy(RES, **TINY)
+    assert policy.features_extractor.embedding.num_embeddings == 30522
+    path = save_policy(policy, tmp_path / "wp.pt")
+    blob = torch.load(path, weights_only=True)
+    assert blob["format"] == FORMAT and blob["tokenizer"] == TOKENIZER and blob["config"]["max_tokens"] == 128
+    again, _ = load_policy(path)
+    batch = to_tensors({k: v[:4] for k, v in samples.items() if k in KEYS})
+    assert torch.equal(policy.action_logits(batch), again.action_logits(batch))
+    old = dict(blob, format="vlnce-cma-v1")
+    old.pop("tokenizer")
+    torch.save(old, tmp_path / "v1.pt")
+    with pytest.raises(ValueError, match=r"v1 word vocabulary .* no longer reads .* retrain it"):
+        load_policy(tmp_path / "v1.pt")
+    torch.save(dict(blob, tokenizer="some-other-vocab"), tmp_path / "other.pt")
+    with pytest.raises(ValueError, match="tokenizer 'some-other-vocab'"):
+        load_policy(tmp_path / "other.pt")

@@ -1,7 +1,7 @@
 """CMAAgent: the trained CMA policy behind the Agent protocol, on raw env observations.
 
 It resizes the views of any render resolution to the checkpoint's input size, tokenizes the Text
-instruction itself and keeps its own history (:class:`~baselines.cma.obs.History`), so it needs
+instruction itself (WordPiece, :func:`baselines.cma.obs.tokens`) and keeps its own history (:class:`~baselines.cma.obs.History`), so it needs
 no wrapper: ``vlnce-eval --agent cma --checkpoint baselines/cma/checkpoints/cma.pt``.
 """
 
@@ -31,6 +31,7 @@ class CMAAgent(AgentBase):
                  deterministic: bool = True) -> None:
         self.policy, self.meta = load_policy(checkpoint, device)
         self.size = int(self.policy.observation_space["rgb"].shape[-1])
+        self.max_tokens = int(self.policy.observation_space["instruction"].shape[0])
         self.num_candidates = int(self.policy.features_extractor.num_candidates)
         self.deterministic = deterministic
         self.rng = np.random.default_rng(seed)
@@ -47,7 +48,7 @@ class CMAAgent(AgentBase):
 
     def act(self, obs: dict) -> int:
         """Masked argmax (or sample) of the policy on the preprocessed observation."""
-        p = preprocess(obs, self.history.observation(), self.size)
+        p = preprocess(obs, self.history.observation(), self.size, self.max_tokens)
         action = act(self.policy, p, self.deterministic, self.rng)
         if not obs["action_mask"][action]:  # cannot happen (masked logits); kept as a guard
             action = 0

@@ -1,6 +1,6 @@
 """Cross-modal attention features extractor (CMA-like, after Krantz et al. 2020), waypoint version.
 
-Instruction: word embedding + bidirectional GRU. Panorama: a small RGB CNN and a small depth CNN,
+Instruction: WordPiece embedding (all 30,522 ids of :mod:`vlnce_gym.tokenizer`) + bidirectional GRU. Panorama: a small RGB CNN and a small depth CNN,
 each shared across the 12 views, plus the view's direction. History: an MLP over the dead-reckoned
 past moves (see :mod:`baselines.cma.obs`). Fusion: the state attends to the instruction, the
 attended instruction attends to the views, and the visual context attends back to the
@@ -21,6 +21,11 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
 from baselines.cma.obs import DISTANCE_SCALE
+
+EMBED_INIT_STD = 0.1
+"""Initial scale of the WordPiece embedding rows. Most of the 30,522 pieces never occur in the
+generated training instructions and keep their initial row, so a small start makes an unseen word
+a near-zero input instead of a full-scale random one (nn.Embedding's default is N(0, 1))."""
 
 
 def _cnn(in_channels: int, size: int, out_dim: int) -> nn.Sequential:
@@ -65,6 +70,9 @@ class CMAExtractor(BaseFeaturesExtractor):
         hist = observation_space["history"].shape
         self.num_views = views
         self.embedding = nn.Embedding(vocab, embed, padding_idx=0)
+        nn.init.normal_(self.embedding.weight, std=EMBED_INIT_STD)
+        with torch.no_grad():
+            self.embedding.weight[0].zero_()  # padding
         self.text_rnn = nn.GRU(embed, hidden // 2, batch_first=True, bidirectional=True)
         self.rgb_cnn = _cnn(3, size, view_dim)
         self.depth_cnn = _cnn(1, size, view_dim)

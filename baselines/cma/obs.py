@@ -16,19 +16,20 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from vlnce_gym import tokenizer
 from vlnce_gym.candidates import is_valid
-from vlnce_gym.episodes.instructions import VOCAB, encode
 from vlnce_gym.sensors.panorama import MAX_DEPTH
 
 HISTORY_LEN = 8
 """Past moves kept in the history observation."""
 HISTORY_DIM = 6
 """Per past move: sin/cos of its heading, its length / 3, the point's x/5, y/5 in the current frame, 1."""
-MAX_TOKENS = 96  # the CMA's own (v1-vocabulary) token ids; TokenizeInstruction's WordPiece ids use
-# vlnce_gym.tokenizer.MAX_INSTRUCTION_TOKENS
+MAX_TOKENS = tokenizer.MAX_INSTRUCTION_TOKENS
+"""Padded instruction length in WordPiece ids, [CLS] and [SEP] included (the env's tokenizer's)."""
+TOKENIZER = "wordpiece-minilm-uncased-30522"
+"""Name of the instruction tokenizer, recorded in every checkpoint (:mod:`vlnce_gym.tokenizer`)."""
 DISTANCE_SCALE = 3.0
 """Metres that map to 1.0 in the CMA's move and candidate features (obs history and extractor)."""
-"""Padded instruction length in tokens (R2R-style instructions here stay under ~85)."""
 
 
 class History:
@@ -74,27 +75,19 @@ class History:
         return out
 
 
-def encode_instruction(text: str) -> list[int]:
-    """The one place the CMA (and any model sharing its loop) turns an instruction into ids.
-
-    Today the env's word vocabulary (:data:`vlnce_gym.episodes.instructions.VOCAB`, 0 = padding);
-    a subword tokenizer replaces this function and :func:`vocab_size` together (checkpoints
-    record the vocabulary size they were trained with).
-    """
-    return encode(text)
-
-
 def vocab_size() -> int:
-    """Number of ids :func:`encode_instruction` can return, padding included."""
-    return len(VOCAB)
+    """Number of ids :func:`tokens` can return, padding included (30,522 WordPiece ids)."""
+    return tokenizer.vocab_size()
 
 
 def tokens(text: str, max_tokens: int = MAX_TOKENS) -> np.ndarray:
-    """Padded token ids (int64) of an instruction from :func:`encode_instruction` (0 = padding)."""
-    ids = encode_instruction(text)[:max_tokens]
-    out = np.zeros(max_tokens, np.int64)
-    out[: len(ids)] = ids
-    return out
+    """Padded WordPiece ids (int64) of an instruction: ``[CLS] pieces [SEP]``, 0 = padding.
+
+    The one place the CMA (and any model sharing its loop) turns an instruction into ids; it is
+    :func:`vlnce_gym.tokenizer.encode_instruction`, so no English word becomes unknown and the
+    ids match the env's ``TokenizeInstruction`` wrapper.
+    """
+    return tokenizer.encode_instruction(text, max_tokens)
 
 
 def _resize(views: np.ndarray, size: int) -> np.ndarray:

@@ -40,6 +40,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--batch-size", type=int, default=64)
     p.add_argument("--lr", type=float, default=1e-3)
     p.add_argument("--hidden", type=int, default=96)
+    p.add_argument("--stop-weight", type=float, default=1.0,
+                   help="loss weight of STOP-labelled states in BC (STOP is a small share of the labels)")
     p.add_argument("--model", default="cma", choices=("cma", "seq2seq"),
                    help="cma: cross-modal attention; seq2seq: instruction GRU + view CNN, no attention")
     p.add_argument("--val-split", default="val_unseen")
@@ -197,7 +199,7 @@ def main(argv: list[str] | None = None) -> int:
         np.savez(out / "data" / f"round_{r}.npz", episode_indices=np.array(idx), **shard.arrays())
         buffer.extend(shard.arrays())
         fit = train_epochs(policy, buffer.arrays(), optimizer, epochs[r], args.batch_size, rng,
-                           not args.quiet)
+                           not args.quiet, stop_weight=args.stop_weight)
         t_val = time.perf_counter()
         if pool is None:
             val = rollout(val_env, policy, val_idx, 0.0, args.resolution, rng, None, not args.quiet,
