@@ -175,13 +175,14 @@ def test_train_script_writes_log_curve_checkpoint_and_resumes(tmp_path):
     common = ["--out", str(out), "--checkpoint", str(ckpt), "--resolution", "8", "--hidden", "16",
               "--epochs", "1", "--val-episodes", "1", "--val-start", "0", "--quiet"]
     assert main(common + ["--betas", "1", "--episodes", "1"]) == 0
-    assert main(common + ["--betas", "1,0", "--episodes", "1", "--resume"]) == 0
+    assert main(common + ["--betas", "1,0", "--episodes", "1", "--resume", "--stop-weight", "3"]) == 0
     rows = list(csv.DictReader(open(out / "log.csv")))
     assert [r["round"] for r in rows] == ["0", "1"]
     assert int(rows[1]["env_steps"]) > int(rows[0]["env_steps"]) > 0
     assert (out / "curve.png").stat().st_size > 1000 and (out / "data" / "round_1.npz").is_file()
     policy, meta = load_policy(ckpt)
     assert meta["resolution"] == 8 and policy.features_extractor.hidden == 16
+    assert load_policy(out / "last.pt")[1]["args"]["stop_weight"] == 3.0
     assert main(common + ["--betas", "1,0", "--episodes", "1,2,3"]) == 2
     assert main(common + ["--betas", "1", "--episodes", "1", "--val-split", "test"]) == 2
 
