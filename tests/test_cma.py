@@ -373,3 +373,51 @@ def test_checkpoint_records_its_tokenizer_and_refuses_the_v1_vocabulary(tmp_path
     torch.save(dict(blob, tokenizer="some-other-vocab"), tmp_path / "other.pt")
     with pytest.raises(ValueError, match="tokenizer 'some-other-vocab'"):
         load_policy(tmp_path / "other.pt")
+
+
+def test_minilm_init_gives_related_words_related_rows() -> None:
+    """MiniLM's embeddings by PCA: synonyms are closer than unrelated words; scale and padding as documented."""
+    from baselines.cma.embed_init import minilm_rows
+    from baselines.cma.extractor import EMBED_INIT_STD
+    from vlnce_gym import tokenizer
+
+    rows = minilm_rows(30522, 32, EMBED_INIT_STD)
+    assert rows.shape == (30522, 32) and rows.dtype == np.float32
+    assert abs(float(rows.std()) - EMBED_INIT_STD) < 0.01 and not rows[0].any()
+    assert np.array_equal(rows, minilm_rows(30522, 32, EMBED_INIT_STD))  # deterministic
+    tok = tokenizer.load_tokenizer()
+
+    def dist(a: str, b: str) -> float:
+        ia, ib = tok.convert_tokens_to_ids([a, b])
+        assert tok.unk_token_id not in (ia, ib)
+        return float(np.linalg.norm(rows[ia] - rows[ib]))
+
+    for near, far in ((("sofa", "couch"), ("sofa", "kitchen")), (("fridge", "refrigerator"), ("fridge", "stairs")),
+                      (("walk", "go"), ("walk", "bathroom"))):
+        assert dist(*near) < dist(*far)
+    with pytest.raises(ValueError, match="MiniLM has 30522"):
+        minilm_rows(102, 32, EMBED_INIT_STD)
+
+
+def test_embedding_init_round_trips_through_the_checkpoint(tmp_path, monkeypatch) -> None:
+    """The option is recorded, loading keeps the trained rows and never reads the MiniLM weights file."""
+    from baselines.cma import embed_init
+    from baselines.cma.embed_init import minilm_rows
+    from baselines.cma.extractor import EMBED_INIT_STD
+
+    policy = build_policy(RES, **TINY, embedding_init="minilm")
+    weight = policy.features_extractor.embedding.weight.detach()
+    assert torch.equal(weight, torch.from_numpy(minilm_rows(30522, TINY["embed"], EMBED_INIT_STD)))
+    path = save_policy(policy, tmp_path / "m.pt")
+    assert torch.load(path, weights_only=True)["config"]["embedding_init"] == "minilm"
+    monkeypatch.setattr(embed_init, "WEIGHTS_FILE", "absent.safetensors")
+    embed_init._minilm_word_embeddings.cache_clear()
+    embed_init._pca_rows.cache_clear()
+    again, _ = load_policy(path)
+    assert again.features_extractor.embedding_init == "minilm"
+    assert torch.equal(again.features_extractor.embedding.weight, weight)
+    with pytest.raises(FileNotFoundError, match="absent.safetensors is missing"):
+        build_policy(RES, **TINY, embedding_init="minilm")
+    with pytest.raises(ValueError, match="unknown embedding_init 'glove'"):
+        build_policy(RES, **TINY, embedding_init="glove")
+    assert build_policy(RES, **TINY).features_extractor.embedding_init == "random"

@@ -30,19 +30,22 @@ def _extractors() -> dict:
 
 def build_policy(size: int = 32, num_candidates: int = 5, num_views: int = 12, hidden: int = 96,
                  embed: int = 32, view_dim: int = 64, lr: float = 3e-4, model: str = "cma",
-                 max_tokens: int = MAX_TOKENS) -> CMAPolicy:
+                 max_tokens: int = MAX_TOKENS, embedding_init: str = "random") -> CMAPolicy:
     """A fresh policy for views of ``size`` pixels and K = ``num_candidates``.
 
     Args:
         model: "cma" (cross-modal attention) or "seq2seq" (no attention, :mod:`baselines.cma.seq2seq`).
         max_tokens: Padded instruction length in WordPiece ids.
+        embedding_init: Initial WordPiece embedding rows, "minilm" or "random"
+            (:mod:`baselines.cma.embed_init`); recorded in the checkpoint.
     """
     extractors = _extractors()
     if model not in extractors:
         raise ValueError(f"unknown model {model!r}; choose one of {sorted(extractors)}.")
     space = policy_space(size, num_candidates, num_views, max_tokens)
     kwargs = {"features_extractor_class": extractors[model],
-              "features_extractor_kwargs": {"hidden": hidden, "embed": embed, "view_dim": view_dim}}
+              "features_extractor_kwargs": {"hidden": hidden, "embed": embed, "view_dim": view_dim,
+                                                    "embedding_init": embedding_init}}
     return CMAPolicy(space, gym.spaces.Discrete(num_candidates + 1), lambda _: lr, **kwargs)
 
 
@@ -53,7 +56,7 @@ def policy_config(policy: CMAPolicy) -> dict:
     return {"size": int(space["rgb"].shape[-1]), "num_candidates": ext.num_candidates,
             "num_views": ext.num_views, "hidden": ext.hidden, "embed": ext.embedding.embedding_dim,
             "view_dim": ext.rgb_cnn[-2].out_features, "model": ext.MODEL,
-            "max_tokens": int(space["instruction"].shape[0])}
+            "max_tokens": int(space["instruction"].shape[0]), "embedding_init": ext.embedding_init}
 
 
 def save_policy(policy: CMAPolicy, path: str | Path, meta: dict | None = None) -> Path:
@@ -94,7 +97,10 @@ def load_policy(path: str | Path | None = None, device: str = "cpu") -> tuple[CM
     if not isinstance(blob, dict) or blob.get("format") != FORMAT:
         raise ValueError(f"{path} is not a CMA checkpoint (format {FORMAT!r}); "
                          "save one with baselines.cma.checkpoint.save_policy.")
-    policy = build_policy(**blob["config"])
+    config = dict(blob["config"])
+    init = config.pop("embedding_init", "random")  # files saved before the option started randomly
+    policy = build_policy(**config)  # the weights are overwritten: never read the MiniLM file here
+    policy.features_extractor.embedding_init = init
     policy.load_state_dict(blob["state_dict"])
     policy.to(device).eval()
     return policy, blob.get("meta", {})

@@ -1,6 +1,7 @@
 """Cross-modal attention features extractor (CMA-like, after Krantz et al. 2020), waypoint version.
 
-Instruction: WordPiece embedding (all 30,522 ids of :mod:`vlnce_gym.tokenizer`) + bidirectional GRU. Panorama: a small RGB CNN and a small depth CNN,
+Instruction: WordPiece embedding (all 30,522 ids of :mod:`vlnce_gym.tokenizer`; initial rows from
+MiniLM's word embeddings by PCA or random, :mod:`baselines.cma.embed_init`) + bidirectional GRU. Panorama: a small RGB CNN and a small depth CNN,
 each shared across the 12 views, plus the view's direction. History: an MLP over the dead-reckoned
 past moves (see :mod:`baselines.cma.obs`). Fusion: the state attends to the instruction, the
 attended instruction attends to the views, and the visual context attends back to the
@@ -20,6 +21,7 @@ import torch
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
+from baselines.cma.embed_init import INITS, minilm_rows
 from baselines.cma.obs import DISTANCE_SCALE
 
 EMBED_INIT_STD = 0.1
@@ -55,23 +57,29 @@ class CMAExtractor(BaseFeaturesExtractor):
         hidden: Width of the fused representations.
         embed: Word embedding size.
         view_dim: Output size of each of the RGB and depth CNNs.
+        embedding_init: Initial embedding rows: "minilm" (MiniLM's word embeddings on their top
+            ``embed`` principal axes, std :data:`EMBED_INIT_STD`) or "random" (N(0, that std)).
     """
 
     MODEL = "cma"
     """Name recorded in checkpoints (``build_policy(model=...)``)."""
 
     def __init__(self, observation_space: gym.spaces.Dict, hidden: int = 96, embed: int = 32,
-                 view_dim: int = 64) -> None:
+                 view_dim: int = 64, embedding_init: str = "random") -> None:
+        if embedding_init not in INITS:
+            raise ValueError(f"unknown embedding_init {embedding_init!r}; choose one of {list(INITS)}.")
         k = observation_space["candidates"].shape[0]
         self.num_candidates, self.hidden = k, hidden
         super().__init__(observation_space, features_dim=k * hidden + hidden + k + 1)
         views, _, size, _ = observation_space["rgb"].shape
         vocab = int(observation_space["instruction"].high.max()) + 1
         hist = observation_space["history"].shape
-        self.num_views = views
+        self.num_views, self.embedding_init = views, embedding_init
         self.embedding = nn.Embedding(vocab, embed, padding_idx=0)
-        nn.init.normal_(self.embedding.weight, std=EMBED_INIT_STD)
         with torch.no_grad():
+            nn.init.normal_(self.embedding.weight, std=EMBED_INIT_STD)  # either way: same RNG use
+            if embedding_init == "minilm":
+                self.embedding.weight.copy_(torch.from_numpy(minilm_rows(vocab, embed, EMBED_INIT_STD)))
             self.embedding.weight[0].zero_()  # padding
         self.text_rnn = nn.GRU(embed, hidden // 2, batch_first=True, bidirectional=True)
         self.rgb_cnn = _cnn(3, size, view_dim)

@@ -39,7 +39,7 @@ def _init(splits: tuple[str, ...], resolution: int, config: dict) -> None:
 
     torch.set_num_threads(1)
     _STATE["envs"] = {s: make_env(s, resolution) for s in splits}
-    _STATE["policy"] = build_policy(**config)
+    _STATE["policy"] = build_policy(**{**config, "embedding_init": "random"})  # weights come from the parent
 
 
 def _run(job: tuple) -> tuple[dict, dict]:

@@ -28,9 +28,10 @@ class Seq2SeqExtractor(CMAExtractor):
         hidden: int = 96,
         embed: int = 32,
         view_dim: int = 64,
+        embedding_init: str = "random",
     ) -> None:
         """Build the shared parts, then replace the attention state and fusion by one MLP."""
-        super().__init__(observation_space, hidden, embed, view_dim)
+        super().__init__(observation_space, hidden, embed, view_dim, embedding_init)
         self.state = nn.Identity()
         self.fuse = nn.Sequential(nn.Linear(3 * hidden, hidden), nn.ReLU())
 

@@ -44,6 +44,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                    help="loss weight of STOP-labelled states in BC (STOP is a small share of the labels)")
     p.add_argument("--model", default="cma", choices=("cma", "seq2seq"),
                    help="cma: cross-modal attention; seq2seq: instruction GRU + view CNN, no attention")
+    p.add_argument("--embedding-init", default="random", choices=("minilm", "random"),
+                   help="initial WordPiece embedding rows: MiniLM's word embeddings by PCA, or N(0, 0.1)")
     p.add_argument("--val-split", default="val_unseen")
     p.add_argument("--val-start", type=int, default=200,
                    help="first validation episode (200+ keeps clear of the first 100 that are reported)")
@@ -143,7 +145,8 @@ def main(argv: list[str] | None = None) -> int:
 
     torch.manual_seed(args.seed)
     rng = np.random.default_rng(args.seed)
-    policy = build_policy(args.resolution, hidden=args.hidden, model=args.model)
+    policy = build_policy(args.resolution, hidden=args.hidden, model=args.model,
+                          embedding_init=args.embedding_init)
     optimizer = torch.optim.Adam(policy.parameters(), lr=args.lr)
     buffer, rows, start_round, wall0, best = Buffer(), [], 0, 0.0, -1.0
     state_path = out / "state.pt"
