@@ -40,8 +40,12 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--batch-size", type=int, default=64)
     p.add_argument("--lr", type=float, default=1e-3)
     p.add_argument("--hidden", type=int, default=96)
+    p.add_argument("--stop-weight", type=float, default=1.0,
+                   help="loss weight of STOP-labelled states in BC (STOP is a small share of the labels)")
     p.add_argument("--model", default="cma", choices=("cma", "seq2seq"),
                    help="cma: cross-modal attention; seq2seq: instruction GRU + view CNN, no attention")
+    p.add_argument("--embedding-init", default="random", choices=("minilm", "random"),
+                   help="initial WordPiece embedding rows: MiniLM's word embeddings by PCA, or N(0, 0.1)")
     p.add_argument("--val-split", default="val_unseen")
     p.add_argument("--val-start", type=int, default=200,
                    help="first validation episode (200+ keeps clear of the first 100 that are reported)")
@@ -141,7 +145,8 @@ def main(argv: list[str] | None = None) -> int:
 
     torch.manual_seed(args.seed)
     rng = np.random.default_rng(args.seed)
-    policy = build_policy(args.resolution, hidden=args.hidden, model=args.model)
+    policy = build_policy(args.resolution, hidden=args.hidden, model=args.model,
+                          embedding_init=args.embedding_init)
     optimizer = torch.optim.Adam(policy.parameters(), lr=args.lr)
     buffer, rows, start_round, wall0, best = Buffer(), [], 0, 0.0, -1.0
     state_path = out / "state.pt"
@@ -197,7 +202,7 @@ def main(argv: list[str] | None = None) -> int:
         np.savez(out / "data" / f"round_{r}.npz", episode_indices=np.array(idx), **shard.arrays())
         buffer.extend(shard.arrays())
         fit = train_epochs(policy, buffer.arrays(), optimizer, epochs[r], args.batch_size, rng,
-                           not args.quiet)
+                           not args.quiet, stop_weight=args.stop_weight)
         t_val = time.perf_counter()
         if pool is None:
             val = rollout(val_env, policy, val_idx, 0.0, args.resolution, rng, None, not args.quiet,
