@@ -67,9 +67,14 @@ def candidate_text(d: WaypointDescription, visited: str = "") -> str:
 
 def here_text(room: str, object_depth: dict[str, float], limit: int = 4) -> str:
     """'Here: Is kitchen, See fridge 1.2 m, stove 2.0 m' (nearest first)."""
-    near = sorted(object_depth.items(), key=lambda kv: kv[1])[:limit]
-    see = ", ".join(f"{name} {d:.1f} m" for name, d in near) or "nothing"
+    see = nearest_objects(object_depth, limit) or "nothing"
     return prompts.PLANNER_HERE.format(room=room if room != "unknown" else "unknown room", objects=see)
+
+
+def nearest_objects(object_depth: dict[str, float], limit: int) -> str:
+    """'fridge 1.2 m, stove 2.0 m': the ``limit`` nearest objects, nearest first ('' if none)."""
+    near = sorted(object_depth.items(), key=lambda kv: kv[1])[:limit]
+    return ", ".join(f"{name} {d:.1f} m" for name, d in near)
 
 
 def stop_text(room: str, object_depth: dict[str, float], what: str = "", limit: int = 2) -> str:
@@ -85,8 +90,7 @@ def stop_text(room: str, object_depth: dict[str, float], what: str = "", limit: 
         target = (prompts.PLANNER_TARGET_SEEN.format(what=what, d=d) if d is not None
                   else prompts.PLANNER_TARGET_UNSEEN.format(what=what))
     else:
-        near = sorted(object_depth.items(), key=lambda kv: kv[1])[:limit]
-        target = ", ".join(f"{name} {d:.1f} m" for name, d in near) or "nothing near"
+        target = nearest_objects(object_depth, limit) or "nothing near"
     return prompts.PLANNER_STOP_HERE.format(room=room, target=target)
 
 
