@@ -99,6 +99,24 @@ def test_oracle_succeeds_and_random_does_not() -> None:
     assert np.mean(sr["random"]) <= 0.3
 
 
+def test_teacher_explores_out_of_a_dead_end() -> None:
+    """Where no candidate gets nearer the goal, the teacher steps somewhere new instead of
+    shuttling: val_unseen episodes 19-21 (the old teacher looped there until max_steps) succeed."""
+    env = make(render=False, teacher=True)
+    detours = 0
+    for i in (19, 20, 21):
+        obs, info = env.reset(options={"episode_index": i})
+        done = False
+        while not done:
+            before = info["distance_to_goal"]
+            action = info["oracle_action"]
+            obs, _, term, trunc, info = env.step(action)
+            done = term or trunc
+            detours += int(action > 0 and info["distance_to_goal"] >= before - 0.1)
+        assert info["vln"]["sr"] == 1.0, f"episode {i}"
+    assert detours >= 1  # the episodes do reach a dead end
+
+
 def test_trajectory_never_leaves_free_space() -> None:
     """Every recorded pose is in free space and each move segment avoids obstacles."""
     env = make(render=False, max_steps=10)

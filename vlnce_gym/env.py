@@ -41,6 +41,7 @@ from vlnce_gym.waypoints.base import WaypointQuery, make_predictor
 PRIVILEGED_INFO_KEYS = ("oracle_action", "agent_pose", "reference_path")
 ORACLE_STOP_DISTANCE = 1.0
 ORACLE_MIN_PROGRESS = 0.1
+ORACLE_REVISIT_RADIUS = 0.5  # m: a candidate ending this close to a visited pose is a step back
 
 @dataclass
 class EpisodeState:
@@ -304,22 +305,35 @@ class VLNCEWaypointEnv(gym.Env):
         return {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in obs.items()}
 
     def oracle_action(self) -> int:
-        """The shortest-path teacher's action (privileged: reads the goal's geodesic field)."""
+        """The shortest-path teacher's action (privileged: reads the goal's geodesic field).
+
+        STOP within ``ORACLE_STOP_DISTANCE`` of the goal; otherwise the candidate whose end is nearest
+        the goal along the geodesic. When no candidate gets nearer by ``ORACLE_MIN_PROGRESS``, it
+        prefers a candidate ending away from where the agent has already been (at least
+        ``ORACLE_REVISIT_RADIUS`` from every pose of the trajectory), so it explores out of a dead
+        end instead of shuttling between two poses until ``max_steps``.
+        """
         d = float(self.state.field.distance(self.state.pose[:2]))
         if d < ORACLE_STOP_DISTANCE:
             return 0
-        best, best_d = 0, np.inf
+        ends = []  # (action, geodesic of the end, distance of the end to the visited poses)
+        visited = np.asarray(self.state.trajectory, dtype=float)[:, :2]
         for i, ((heading, dist, _), ok) in enumerate(zip(self.state.candidates, valid_mask(self.state.candidates), strict=True)):
             if not ok:
                 continue
             end = move_to_waypoint(self.state.grid, self.state.pose, float(heading), float(dist),
                                    self.config.step_size).poses[-1]
-            dd = float(self.state.field.distance(end[:2]))
-            if dd < best_d:
-                best, best_d = i + 1, dd
-        if best_d < d - ORACLE_MIN_PROGRESS or (best and d >= self.config.success_distance):
+            away = float(np.min(np.linalg.norm(visited - end[:2], axis=1)))
+            ends.append((i + 1, float(self.state.field.distance(end[:2])), away))
+        if not ends:
+            return 0
+        best, best_d, _ = min(ends, key=lambda e: e[1])
+        if best_d < d - ORACLE_MIN_PROGRESS:
             return best
-        return 0
+        if d < self.config.success_distance:
+            return 0
+        fresh = [e for e in ends if e[2] >= ORACLE_REVISIT_RADIUS]
+        return min(fresh, key=lambda e: e[1])[0] if fresh else best
 
     def _info(self, invalid: bool) -> dict:
         ep = self.state.episode
