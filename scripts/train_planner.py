@@ -257,8 +257,9 @@ def train(args) -> int:
         saved_head = adapter_dir / "score_head.safetensors"
         init = saved_head if saved_head.exists() else (Path(args.init) / "score_head.safetensors" if args.init else None)
         if init is not None and init.exists():
-            head = {k: v.clone().requires_grad_(True) for k, v in load_file(str(init)).items()
-                    if k in ("weight", "bias")}  # a calibrated stop_bias is chosen again after training
+            saved = load_file(str(init))  # a calibrated stop_bias is chosen again after training
+            # the order of a fresh head, so a resumed optimizer state maps onto the same tensors
+            head = {k: saved[k].clone().requires_grad_(True) for k in ("weight", "bias")}
         else:
             head = {"weight": torch.zeros(base.config.hidden_size, requires_grad=True),
                     "bias": torch.zeros((), requires_grad=True)}

@@ -90,6 +90,10 @@ def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path, monkeypatch)
     before = (adapter / "adapter_model.safetensors").read_bytes()
     assert train_planner.main(args) == 0  # resumed: nothing left to do, the adapter is kept
     assert (adapter / "adapter_model.safetensors").read_bytes() == before
+    two = [a if a != "1" or args[i - 1] != "--epochs" else "2" for i, a in enumerate(args)]
+    assert train_planner.main(two) == 0  # a second epoch resumes the optimizer (score head included)
+    assert json.loads((tmp_path / "w" / "progress.json").read_text())["seen"] == 6
+    assert (adapter / "adapter_model.safetensors").read_bytes() != before
     cal = ["calibrate", "--data", str(data), "--work", str(tmp_path / "w"), "--holdout-from", "0", "--holdout-to", "1",
            "--layers", "1"]
     assert train_planner.main(cal) == 0  # STOP's offset chosen on those (train) rows, stored in the head
