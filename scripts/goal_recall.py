@@ -25,11 +25,11 @@ from pathlib import Path
 def load_episodes(split: str, version: int, n: int) -> list:
     """The first ``n`` episodes of a split under a generator version."""
     from vlnce_gym.episodes import benchmark
-    from vlnce_gym.episodes.splits import EpisodeSource
+    from vlnce_gym.episodes.splits import FILE_SPLITS, EpisodeSource
 
     if version in benchmark.SHIPPED_VERSIONS and split in benchmark.SHIPPED_SPLITS:
         return benchmark.verify_frozen_split(split, version)[:n]
-    src = EpisodeSource(f"{split}@v{version}")
+    src = EpisodeSource(split if split in FILE_SPLITS else f"{split}@v{version}")  # a shipped file: its own text
     return [src[i] for i in range(min(n, len(src)))]
 
 

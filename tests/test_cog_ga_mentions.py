@@ -45,6 +45,13 @@ FREE = [
      [("bathroom", "bathtub", "")]),
     ("Walk through the corridor to the study and stop at the desk chair.",
      [("office", "", ""), ("office", "office chair", "")]),  # "through the corridor to the study"
+    # the object after "near"/"next to"/"by" only places the goal: the goal is the one before it
+    ("Go into the den and stop at the black coffee table near the red rug.",
+     [("living room", "coffee table", "")]),
+    ("Keep going into the bedchamber and wait by the white end table next to the bed.",
+     [("bedroom", "nightstand", "")]),
+    ("Walk past the light grey sofa and come to a stop at the light.",
+     [("", "sofa", ""), ("", "lamp", "")]),  # "light grey" is a shade, "the light" a lamp
 ]
 
 
@@ -69,6 +76,8 @@ def test_colour_before_or_after_the_noun_and_floor_colours():
     rooms = {m.name: m for m in f.find("Enter the bedroom with the white floor.")}
     assert rooms["bedroom"].floor_color == "white" and rooms["bedroom"].color == ""
     assert [m.name for m in f.find("Go to the sitting room, then the washroom.")] == ["living room", "bathroom"]
+    shades = {m.name: m.color for m in f.find("Pass the ebony telly and halt by the sofa in olive.")}
+    assert shades == {"tv": "black", "sofa": "green"}
 
 
 def test_stop_and_leave_read_by_meaning():

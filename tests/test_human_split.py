@@ -59,14 +59,18 @@ def test_dataset_path_loads_the_same_file(files) -> None:
 
 @pytest.mark.parametrize("source", SOURCES)
 def test_routes_equal_the_source_split(source: str, files) -> None:
-    """Every episode's start, goal and reference path equal the source split's episode i."""
+    """Each episode names its source split's episode i; every third and each house's first (~0.1 s each to
+    generate) has that episode's start, goal, reference path and, for the twin, its text."""
     split = EpisodeSource(source)
     human, generated = files[f"{source}_human"], files[f"{source}_human_generated"]
     assert len(human) == len(generated) >= 150
     houses = set()
-    for h, g in zip(human, generated):
+    for k, (h, g) in enumerate(zip(human, generated)):
         i = h.info["source_index"]
         assert h.info["source_split"] == source and g.info["source_index"] == i
+        assert h.scene_id == g.scene_id
+        if k % 3 and h.scene_id in houses:
+            continue
         ref = split[i]
         houses.add(ref.scene_id)
         for ep in (h, g):

@@ -79,6 +79,7 @@ def parse_targets(text: str, finder: MentionFinder | None = None) -> SubInstruct
             sub.where, sub.where_floor = m.name, m.floor_color or (sub.where_floor if sub.where == m.name else "")
     objs = [m for m in mentions if m.kind == "object" and m.name != "door"] or \
            [m for m in mentions if m.kind == "object"]
+    objs = [m for m in objs if not m.reference] or objs  # "the lamp next to the bed": the lamp
     if objs:
         sub.what_color, sub.what = objs[-1].color, objs[-1].name
     sub.stop = finder.is_stop(text, mentions)

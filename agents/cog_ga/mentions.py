@@ -9,9 +9,10 @@ Overlapping spans keep the best-scoring, then the longest. A colour word right b
 ("the red sofa") or shortly after it ("the sofa that is red") qualifies it; a colour next to a
 floor word ("the blue floor", "blue-tiled") qualifies the nearest room instead.
 
-Whether a mention is a room to *leave* and whether a clause asks to *stop* are read by meaning
-too: the words before each mention ("walk out of the", "and halt beside the") are compared, as
-"<words> it", with short English prototypes of each kind.
+Whether a mention is a room to *leave*, whether a clause asks to *stop* and whether an object only
+places the object before it ("the lamp *next to the bed*", a reference landmark) are read by
+meaning too: the words before each mention ("walk out of the", "and halt beside the", "near the")
+are compared, as "<words> it", with short English prototypes of each kind.
 """
 
 from __future__ import annotations
@@ -24,42 +25,60 @@ import numpy as np
 from agents.cog_ga.describer import COLOR_WORDS, OBJECT_NAMES, ROOM_NAMES
 
 SYNONYMS: dict[str, tuple[str, ...]] = {
-    "living room": ("lounge", "family room", "sitting room", "den", "tv room", "living area"),
-    "kitchen": ("kitchenette", "cooking area"),
-    "bedroom": ("bed room", "guest room", "master bedroom", "sleeping room"),
-    "bathroom": ("restroom", "washroom", "toilet room", "lavatory", "powder room", "bath room"),
-    "dining room": ("dining area", "eating area"),
-    "hallway": ("hall", "corridor", "passage", "passageway", "entryway", "foyer"),
-    "office": ("study", "home office", "workroom"),
-    "laundry room": ("laundry", "utility room"),
-    "sofa": ("couch", "settee", "loveseat"),
-    "armchair": ("easy chair", "recliner", "arm chair"),
-    "coffee table": ("low table",),
-    "tv": ("television", "tv set", "flat screen"),
-    "table": ("dining table", "kitchen table"),
-    "chair": ("stool", "dining chair"),
-    "office chair": ("desk chair", "swivel chair"),
-    "fridge": ("refrigerator", "freezer"),
-    "stove": ("oven", "cooker", "cooktop"),
-    "sink": ("basin", "washbasin"),
-    "counter": ("countertop", "kitchen counter", "worktop", "kitchen island"),
-    "toilet": ("commode",),
-    "bathtub": ("tub", "bath tub"),
-    "shower": ("shower stall",),
-    "nightstand": ("night stand", "bedside table", "night table"),
-    "wardrobe": ("closet", "armoire", "dresser"),
-    "desk": ("writing desk",),
-    "bookshelf": ("bookcase", "book shelf", "shelves"),
-    "cabinet": ("cupboard", "sideboard"),
-    "plant": ("potted plant", "houseplant", "plant pot"),
-    "lamp": ("floor lamp", "standing lamp"),
-    "rug": ("carpet", "mat"),
-    "painting": ("picture", "artwork", "poster"),
+    "living room": ("lounge", "family room", "sitting room", "den", "tv room", "living area", "living space",
+                    "great room", "front room", "parlor", "parlour", "day room", "sitting area", "lounge area"),
+    "kitchen": ("kitchenette", "cooking area", "kitchen area"),
+    "bedroom": ("bed room", "guest room", "master bedroom", "sleeping room", "bedchamber", "sleeping area",
+                "spare room", "guest bedroom", "sleeping quarters"),
+    "bathroom": ("restroom", "washroom", "toilet room", "lavatory", "powder room", "bath room", "shower room",
+                 "ensuite"),
+    "dining room": ("dining area", "eating area", "dining space", "breakfast room"),
+    "hallway": ("hall", "corridor", "passage", "passageway", "entryway", "foyer", "landing", "entrance hall"),
+    "office": ("study", "home office", "workroom", "work room", "computer room", "study room", "workspace"),
+    "laundry room": ("laundry", "utility room", "laundry area", "mud room"),
+    "sofa": ("couch", "settee", "loveseat", "divan", "sectional"),
+    "armchair": ("easy chair", "recliner", "arm chair", "accent chair", "club chair", "lounge chair",
+                 "comfy chair", "reading chair", "wingback"),
+    "coffee table": ("low table", "tea table", "cocktail table", "centre table", "center table", "sofa table"),
+    "tv": ("television", "tv set", "flat screen", "telly", "screen", "tv screen", "television set"),
+    "table": ("dining table", "kitchen table", "dinner table", "breakfast table"),
+    "chair": ("stool", "dining chair", "seat"),
+    "office chair": ("desk chair", "swivel chair", "computer chair", "task chair"),
+    "fridge": ("refrigerator", "freezer", "icebox", "fridge freezer"),
+    "stove": ("oven", "cooker", "cooktop", "hob", "cook top", "stovetop", "range"),
+    "sink": ("basin", "washbasin", "hand basin", "wash basin"),
+    "counter": ("countertop", "kitchen counter", "worktop", "kitchen island", "work top", "work surface",
+                "breakfast bar", "kitchen bench"),
+    "toilet": ("commode", "loo", "wc"),
+    "bathtub": ("tub", "bath tub", "bath"),
+    "shower": ("shower stall", "shower cubicle"),
+    "bed": ("bedframe", "bed frame", "double bed", "single bed", "mattress"),
+    "nightstand": ("night stand", "bedside table", "night table", "bedside cabinet", "end table", "side table",
+                   "bedside stand", "bed table", "bedside drawer"),
+    "wardrobe": ("closet", "armoire", "dresser", "clothes cupboard", "clothes closet", "clothes cabinet",
+                 "tallboy"),
+    "desk": ("writing desk", "workdesk", "work desk", "computer desk", "work table", "writing table", "bureau"),
+    "bookshelf": ("bookcase", "book shelf", "shelves", "bookstand", "book stand", "shelving"),
+    "cabinet": ("cupboard", "sideboard", "credenza", "buffet", "chest", "hutch"),
+    "plant": ("potted plant", "houseplant", "plant pot", "potted tree", "pot plant", "fern"),
+    "lamp": ("floor lamp", "standing lamp", "light", "reading lamp", "table lamp"),
+    "rug": ("carpet", "mat", "runner"),
+    "painting": ("picture", "artwork", "poster", "print", "canvas", "frame", "framed picture", "portrait"),
     "washer": ("washing machine",),
     "dryer": ("tumble dryer", "clothes dryer"),
     "door": ("doorway", "entrance"),
 }
-COLOR_SYNONYMS = {"gray": "grey", "tan": "beige", "cream": "beige", "violet": "purple"}
+# Shades people write for the env's colour words (never "coffee": it would hide "coffee table").
+COLOR_SYNONYMS = {"gray": "grey", "tan": "beige", "cream": "beige", "violet": "purple", "ebony": "black",
+                  "charcoal": "grey", "coal": "black", "jet": "black", "emerald": "green", "olive": "green",
+                  "sand": "beige", "sandy": "beige", "biscuit": "beige", "khaki": "beige", "ivory": "white",
+                  "chalk": "white", "snow": "white", "navy": "blue", "denim": "blue", "azure": "blue",
+                  "bluish": "blue", "greyish": "grey", "grayish": "grey", "greenish": "green", "reddish": "red",
+                  "brownish": "brown", "crimson": "red", "scarlet": "red", "maroon": "red", "chocolate": "brown",
+                  "walnut": "brown", "chestnut": "brown", "lilac": "purple", "lavender": "purple", "rose": "pink",
+                  "salmon": "pink", "golden": "yellow", "mustard": "yellow", "lemon": "yellow", "amber": "orange",
+                  "silver": "grey"}
+SHADE_WORDS = {"light", "dark", "pale", "bright", "deep"}
 FLOOR_WORDS = {"floor", "floors", "floored", "flooring", "tiles", "tiled", "tile", "carpeted", "carpeting"}
 FUNCTION_WORDS = set("""a an the to of in into onto on at by for from with and or then until till
     you your it its this that there here is are be left right straight past through toward
@@ -76,6 +95,8 @@ MOVE_PROTOTYPES = ("walk to it", "go past it", "turn left", "turn right", "go th
                    "continue straight", "walk towards it", "exit it", "go up it", "follow it", "leave it",
                    "go into it", "head to it", "go left into it", "walk down it", "and go to it", "then into it",
                    "cross it", "with it", "in it", "of it")
+REFERENCE_PROTOTYPES = ("near it", "next to it", "by it", "beside it", "close to it", "beyond it", "under it",
+                        "in front of it", "opposite it", "alongside it", "and it", "below it", "above it")
 _NOT_CONTEXT = {"the", "a", "an", "your", "that", "is"} | FLOOR_WORDS
 _TOKEN = re.compile(r"[a-z]+")
 
@@ -93,7 +114,12 @@ class Mention:
     floor_color: str = ""
     leave: bool = False  # a room the words before it ask to leave ("walk out of")
     stop: bool = False  # the words before it ask to stop there ("halt beside")
+    reference: bool = False  # an object that only places the one before it ("the lamp *near the bed*")
     context: str = ""  # those words
+
+
+def _is_color(word: str) -> bool:
+    return word in COLOR_WORDS or word in COLOR_SYNONYMS
 
 
 def tokens(text: str) -> list[str]:
@@ -137,6 +163,8 @@ class MentionFinder:
                     continue
                 if any(w in COLOR_WORDS or w in COLOR_SYNONYMS for w in span):
                     continue
+                if span[-1] in SHADE_WORDS and i + n < len(words) and _is_color(words[i + n]):
+                    continue  # "the light grey sofa": a shade, not a lamp
                 spans.append((i, i + n, " ".join(span)))
         if not spans:
             return []
@@ -170,7 +198,9 @@ class MentionFinder:
             m.context = " ".join(before)
             if before:
                 text = m.context + " it"
-                m.stop = self._closer(text, STOP_PROTOTYPES, MOVE_PROTOTYPES)
+                m.reference = (m.kind == "object" and any(c.kind == "object" for c in chosen if c.end <= m.start)
+                               and self._closer(text, REFERENCE_PROTOTYPES, STOP_PROTOTYPES + MOVE_PROTOTYPES))
+                m.stop = not m.reference and self._closer(text, STOP_PROTOTYPES, MOVE_PROTOTYPES)
                 m.leave = m.kind == "room" and self._closer(text, LEAVE_PROTOTYPES, ENTER_PROTOTYPES)
         return chosen
 
