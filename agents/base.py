@@ -8,6 +8,7 @@ teacher) are also handed ``info`` on every ``act`` and are never reported as fai
 from __future__ import annotations
 
 import json
+from pathlib import Path
 from typing import Any, Callable, Protocol, runtime_checkable
 
 import numpy as np
@@ -41,6 +42,24 @@ class AgentBase:
     def predict(self, observation: dict, state=None, episode_start=None, deterministic: bool = True):
         """SB3 ``predict`` protocol: (action, state)."""
         return np.asarray(self.act(observation)), state
+
+
+def weights_fingerprint(cls, kwargs: dict) -> str | None:
+    """A short hash of the weight files an agent class says it loads with ``kwargs``
+    (``cls.weight_files(kwargs)``), so a resumed run can tell a retrained checkpoint or adapter
+    behind the same path; None for agents that load none."""
+    import hashlib
+
+    files = getattr(cls, "weight_files", None)
+    paths = [Path(p) for p in (files(kwargs) if files else [])]
+    paths = [p for p in paths if p.is_file()]
+    if not paths:
+        return None
+    h = hashlib.sha256()
+    for p in sorted(paths):
+        h.update(p.name.encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()[:16]
 
 
 AGENTS = Registry("agent")

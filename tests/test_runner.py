@@ -12,6 +12,7 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import pytest
 from agents.base import AgentBase, make_agent
 from agents.runner import evaluate, load_records, run_episode
 
@@ -22,12 +23,13 @@ FAST = {"render": False}
 class CrashAgent(AgentBase):
     """Kills its process (``mode="exit"``) or raises (``mode="raise"``) on the named episodes."""
 
-    def __init__(self, crash_on: tuple = (1,), mode: str = "exit") -> None:
+    def __init__(self, crash_on: tuple = (1,), mode: str = "exit", while_file: str | None = None) -> None:
         self.crash_on, self.mode, self._moves = set(crash_on), mode, 0
+        self.while_file = while_file  # crash only while this file exists (a transient failure)
 
     def reset(self, obs, info) -> None:
         self._moves = 0
-        if info["episode_index"] in self.crash_on:
+        if info["episode_index"] in self.crash_on and (self.while_file is None or os.path.exists(self.while_file)):
             if self.mode == "exit":
                 os._exit(3)
             raise RuntimeError("boom on purpose")
@@ -86,15 +88,42 @@ def test_crashed_worker_retried_once_then_failed(tmp_path) -> None:
 
 def test_raising_agent_recorded_then_retried_on_resume(tmp_path) -> None:
     """An exception is recorded with its message; a later run retries it and keeps one line."""
-    evaluate("test_runner:CrashAgent", tmp_path, episodes=2, env_kwargs=FAST,
-             agent_kwargs={"crash_on": [0], "mode": "raise"}, progress=False)
+    marker = tmp_path / "still_broken"
+    marker.touch()
+    kwargs = {"crash_on": [0], "mode": "raise", "while_file": str(marker)}
+    evaluate("test_runner:CrashAgent", tmp_path, episodes=2, env_kwargs=FAST, agent_kwargs=kwargs, progress=False)
     recs = load_records(tmp_path / "episodes.jsonl")
     assert "boom on purpose" in recs[0]["error"] and recs[0]["attempts"] == 2 and "error" not in recs[1]
-    evaluate("test_runner:CrashAgent", tmp_path, episodes=2, env_kwargs=FAST,
-             agent_kwargs={"crash_on": []}, progress=False)
+    marker.unlink()  # the cause is gone; the same run, resumed, retries the failed episode
+    evaluate("test_runner:CrashAgent", tmp_path, episodes=2, env_kwargs=FAST, agent_kwargs=kwargs, progress=False)
     lines = (tmp_path / "episodes.jsonl").read_text().splitlines()
     assert [json.loads(x)["episode_index"] for x in lines] == [0, 1]
     assert "error" not in json.loads(lines[0])
+
+
+def test_resuming_with_other_settings_or_weights_is_refused(tmp_path) -> None:
+    """A run folder resumed with other agent options, or after the checkpoint behind the same path
+    changed, is refused in one sentence instead of mixing two agents' episodes."""
+    import shutil
+
+    from baselines.cma.checkpoint import DEFAULT_CHECKPOINT
+
+    evaluate("forward", tmp_path / "a", episodes=1, env_kwargs=FAST, progress=False)
+    with pytest.raises(ValueError, match="other settings .*env_kwargs"):
+        evaluate("forward", tmp_path / "a", episodes=2, env_kwargs={**FAST, "max_steps": 3}, progress=False)
+    ckpt = tmp_path / "cma.pt"
+    shutil.copy(DEFAULT_CHECKPOINT, ckpt)
+    small = {"sensor": {"width": 16, "height": 16}, "max_steps": 2}
+    evaluate("cma", tmp_path / "b", episodes=1, env_kwargs=small, agent_kwargs={"checkpoint": str(ckpt)},
+             progress=False)
+    run = json.loads((tmp_path / "b" / "run.json").read_text())
+    assert run["weights"] and len(run["weights"]) == 16
+    with ckpt.open("ab") as f:  # the "retrained" file behind the same path
+        f.write(b"\0")
+    with pytest.raises(ValueError, match="weights"):
+        evaluate("cma", tmp_path / "b", episodes=2, env_kwargs=small, agent_kwargs={"checkpoint": str(ckpt)},
+                 progress=False)
+    assert len((tmp_path / "b" / "episodes.jsonl").read_text().splitlines()) == 1
 
 
 def test_killed_run_resumes_without_loss_or_duplicates(tmp_path) -> None:

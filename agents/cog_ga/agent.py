@@ -48,6 +48,23 @@ def default_memory_path() -> Path:
 class CogGAAgent(AgentBase):
     """The Cog-GA policy (see the module docstring)."""
 
+    @staticmethod
+    def weight_files(kwargs: dict) -> list[Path]:
+        """The files behind these options' decisions: the planner adapter (embedded model) and the
+        reflection memory (for ``runner`` to tell a resumed run whether they changed)."""
+        from agents.cog_ga.llm.embedded import ADAPTER_DIR
+
+        out = []
+        planner = kwargs.get("planner", "model")
+        adapter = kwargs.get("adapter", "default")
+        if planner == "model" and kwargs.get("llm", "embedded") == "embedded" and adapter:
+            folder = ADAPTER_DIR if adapter == "default" else Path(adapter).expanduser()
+            out += [folder / "adapter_model.safetensors", folder / "score_head.safetensors"]
+        memory = kwargs.get("memory", "default")
+        if memory:
+            out.append(default_memory_path() if memory == "default" else Path(memory))
+        return out
+
     def __init__(self, llm: str = "embedded", reflection: str = "frozen", memory: str | None = "default",
                  memory_out: str | None = None, rationalization: bool = True, cognitive_map: bool = True,
                  planner: str = "model", adapter: str | None = "default", fusion: str = "auto",
@@ -290,6 +307,11 @@ class CogGAAgent(AgentBase):
 class CogGARulesAgent(CogGAAgent):
     """The rules baseline ``cog-ga-rules``: hand-weighted fusion of grounded features, a weighted
     LLM option score and a STOP rule (the agent ``cog-ga`` was before the planner adapter)."""
+
+    @staticmethod
+    def weight_files(kwargs: dict) -> list[Path]:
+        """As :meth:`CogGAAgent.weight_files` with ``planner`` defaulting to "rules"."""
+        return CogGAAgent.weight_files({"planner": "rules", **kwargs})
 
     def __init__(self, planner: str = "rules", **kw) -> None:
         """Same options as :class:`CogGAAgent`; ``planner`` defaults to "rules"."""

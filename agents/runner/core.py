@@ -17,7 +17,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from agents.base import resolve_agent_class
+from agents.base import resolve_agent_class, weights_fingerprint
 from agents.runner.backends import WorkerStartupError, make_backend
 from agents.runner.episode import TIMING_KEYS
 from agents.runner.records import RecordFile, write_json_atomic, write_trace
@@ -50,6 +50,23 @@ def check_agent(agent_spec: str, agent_kwargs: dict):
         raise ValueError(f"agent {agent_spec!r} does not take {sorted(agent_kwargs)} ({err}); "
                          f"its options are {takes}.") from None
     return cls
+
+
+def check_same_run(out: Path, settings: dict) -> None:
+    """Refuse to resume a run folder whose episodes were run with other settings or weights (a
+    clear sentence naming what differs); a run.json without a weights entry (older runs) is
+    compared on its settings only."""
+    path = out / "run.json"
+    if not path.is_file():
+        return
+    before = json.loads(path.read_text())
+    differ = [k for k in ("agent", "agent_kwargs", "split", "env_kwargs", "seed")
+              if k in before and before[k] != settings[k]]
+    if before.get("weights") and settings["weights"] and before["weights"] != settings["weights"]:
+        differ.append("weights (the checkpoint, adapter or memory files changed since)")
+    if differ:
+        raise ValueError(f"{out} holds episodes run with other settings ({', '.join(differ)}); resuming "
+                         "would mix the two in one result. Use another --out, or delete the folder to start over.")
 
 
 def check_env(env_kwargs: dict, episodes: int) -> int:
@@ -106,7 +123,7 @@ def evaluate(agent_spec: str, out_dir: str | Path, split: str = "val_unseen", ep
     _check_counts(episodes, workers, episode_timeout)
     env_kwargs = dict(env_kwargs or {}, split=split)
     agent_kwargs = dict(agent_kwargs or {})
-    check_agent(agent_spec, agent_kwargs)
+    cls = check_agent(agent_spec, agent_kwargs)
     check_env(env_kwargs, episodes)
     spec = WorkerSpec(env_kwargs, agent_spec, agent_kwargs, seed)
     name = name or agent_spec
@@ -117,11 +134,14 @@ def evaluate(agent_spec: str, out_dir: str | Path, split: str = "val_unseen", ep
         backend = make_backend("serial" if workers <= 1 else "processes", spec=spec, workers=workers,
                                episode_timeout=episode_timeout)
     out = Path(out_dir)
+    settings = {"agent": agent_spec, "name": name, "agent_kwargs": agent_kwargs, "split": split,
+                "env_kwargs": env_kwargs, "seed": seed, "weights": weights_fingerprint(cls, agent_kwargs)}
     with RecordFile(out) as log:
-        write_json_atomic(out / "run.json", {"agent": agent_spec, "name": name, "agent_kwargs": agent_kwargs,
-                                             "split": split,
-                                             "env_kwargs": env_kwargs, "seed": seed}, indent=1)
-        done = {i: r for i, r in log.load().items() if "error" not in r}
+        records = log.load()
+        if records:
+            check_same_run(out, settings)
+        write_json_atomic(out / "run.json", settings, indent=1)
+        done = {i: r for i, r in records.items() if "error" not in r}
         todo = [i for i in range(episodes) if i not in done]
         bar = tqdm(total=episodes, initial=episodes - len(todo), desc=name, disable=not progress, unit="ep")
         finished: list[dict] = []

@@ -27,6 +27,15 @@ class CMAAgent(AgentBase):
         deterministic: Take the argmax action (default) instead of sampling.
     """
 
+    @staticmethod
+    def weight_files(kwargs: dict) -> list:
+        """The checkpoint these options load (for ``runner``'s resume check)."""
+        from pathlib import Path
+
+        from baselines.cma.checkpoint import DEFAULT_CHECKPOINT
+
+        return [Path(kwargs["checkpoint"]) if kwargs.get("checkpoint") else DEFAULT_CHECKPOINT]
+
     def __init__(self, checkpoint: str | None = None, seed: int = 0, device: str = "cpu",
                  deterministic: bool = True) -> None:
         self.policy, self.meta = load_policy(checkpoint, device)
