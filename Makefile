@@ -6,7 +6,7 @@ setup:
 	bash scripts/setup.sh
 
 test: setup
-	$(PY) -m pytest -q tests
+	$(PY) -m pytest -q -n 2 --dist loadfile tests
 
 # The mission in miniature: Cog-GA (embedded SmolLM2-135M: the LLM planner and the rules baseline)
 # against the RL baseline (CMA) and the random / oracle bounds on the first 10 val_unseen episodes;
