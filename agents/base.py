@@ -56,7 +56,7 @@ def weights_fingerprint(cls, kwargs: dict) -> str | None:
     if not paths:
         return None
     h = hashlib.sha256()
-    for p in sorted(paths):
+    for p in paths:  # in the order the class names them, so the hash does not depend on where they are
         h.update(p.name.encode())
         h.update(p.read_bytes())
     return h.hexdigest()[:16]

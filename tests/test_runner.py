@@ -170,3 +170,27 @@ def test_ray_backend_matches_serial_and_survives_a_dead_actor(tmp_path) -> None:
     b = load_records(tmp_path / "serial" / "episodes.jsonl")
     assert list(a) == [0, 1, 2] and a[1]["attempts"] == 2 and "worker crashed" in a[1]["error"]
     assert all(a[i]["poses"] == b[i]["poses"] for i in (0, 2)) and serial["failed"] == 0
+
+
+def test_weight_files_name_what_each_agent_loads(tmp_path) -> None:
+    """Cog-GA's hash covers its adapter (model planner only) and memory; the rules baseline's only
+    the memory; a changed adapter file changes the hash."""
+    import shutil
+
+    from agents.base import weights_fingerprint
+    from agents.cog_ga.agent import CogGAAgent, CogGARulesAgent
+    from agents.cog_ga.llm.embedded import ADAPTER_DIR
+
+    names = {p.name for p in CogGAAgent.weight_files({})}
+    assert {"adapter_model.safetensors", "score_head.safetensors"} <= names and len(names) == 3
+    assert {p.name for p in CogGARulesAgent.weight_files({})} == names - {"adapter_model.safetensors",
+                                                                           "score_head.safetensors"}
+    assert CogGAAgent.weight_files({"adapter": None, "memory": None}) == []
+    folder = tmp_path / "adapter"
+    shutil.copytree(ADAPTER_DIR, folder)
+    kwargs = {"adapter": str(folder)}
+    before = weights_fingerprint(CogGAAgent, kwargs)
+    assert before == weights_fingerprint(CogGAAgent, {})  # the same bytes, another path
+    with (folder / "score_head.safetensors").open("ab") as f:
+        f.write(b"\0")
+    assert weights_fingerprint(CogGAAgent, kwargs) != before
