@@ -316,15 +316,13 @@ class VLNCEWaypointEnv(gym.Env):
         d = float(self.state.field.distance(self.state.pose[:2]))
         if d < ORACLE_STOP_DISTANCE:
             return 0
-        ends = []  # (action, geodesic of the end, distance of the end to the visited poses)
-        visited = np.asarray(self.state.trajectory, dtype=float)[:, :2]
+        ends = []  # (action, geodesic of the end, the end's position)
         for i, ((heading, dist, _), ok) in enumerate(zip(self.state.candidates, valid_mask(self.state.candidates), strict=True)):
             if not ok:
                 continue
             end = move_to_waypoint(self.state.grid, self.state.pose, float(heading), float(dist),
-                                   self.config.step_size).poses[-1]
-            away = float(np.min(np.linalg.norm(visited - end[:2], axis=1)))
-            ends.append((i + 1, float(self.state.field.distance(end[:2])), away))
+                                   self.config.step_size).poses[-1][:2]
+            ends.append((i + 1, float(self.state.field.distance(end)), end))
         if not ends:
             return 0
         best, best_d, _ = min(ends, key=lambda e: e[1])
@@ -332,7 +330,8 @@ class VLNCEWaypointEnv(gym.Env):
             return best
         if d < self.config.success_distance:
             return 0
-        fresh = [e for e in ends if e[2] >= ORACLE_REVISIT_RADIUS]
+        visited = np.asarray(self.state.trajectory, dtype=float)[:, :2]  # only at a dead end
+        fresh = [e for e in ends if np.min(np.linalg.norm(visited - e[2], axis=1)) >= ORACLE_REVISIT_RADIUS]
         return min(fresh, key=lambda e: e[1])[0] if fresh else best
 
     def _info(self, invalid: bool) -> dict:

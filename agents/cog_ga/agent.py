@@ -45,6 +45,11 @@ def default_memory_path() -> Path:
     return Path(str(resources.files("agents.cog_ga") / "data" / "memory.json"))
 
 
+def memory_path(memory: str | None) -> Path | None:
+    """Where a ``memory`` option points: 'default' = the shipped memory, a path, None = none."""
+    return default_memory_path() if memory == "default" else (Path(memory) if memory else None)
+
+
 class CogGAAgent(AgentBase):
     """The Cog-GA policy (see the module docstring)."""
 
@@ -52,18 +57,14 @@ class CogGAAgent(AgentBase):
     def weight_files(kwargs: dict) -> list[Path]:
         """The files behind these options' decisions: the planner adapter (embedded model) and the
         reflection memory (for ``runner`` to tell a resumed run whether they changed)."""
-        from agents.cog_ga.llm.embedded import ADAPTER_DIR
+        from agents.cog_ga.llm.embedded import SCORE_HEAD, adapter_folder
 
         out = []
-        planner = kwargs.get("planner", "model")
-        adapter = kwargs.get("adapter", "default")
-        if planner == "model" and kwargs.get("llm", "embedded") == "embedded" and adapter:
-            folder = ADAPTER_DIR if adapter == "default" else Path(adapter).expanduser()
-            out += [folder / "adapter_model.safetensors", folder / "score_head.safetensors"]
-        memory = kwargs.get("memory", "default")
-        if memory:
-            out.append(default_memory_path() if memory == "default" else Path(memory))
-        return out
+        folder = adapter_folder(kwargs.get("adapter", "default"))
+        if kwargs.get("planner", "model") == "model" and kwargs.get("llm", "embedded") == "embedded" and folder:
+            out += [folder / "adapter_model.safetensors", folder / SCORE_HEAD]
+        memory = memory_path(kwargs.get("memory", "default"))
+        return out + ([memory] if memory else [])
 
     def __init__(self, llm: str = "embedded", reflection: str = "frozen", memory: str | None = "default",
                  memory_out: str | None = None, rationalization: bool = True, cognitive_map: bool = True,
@@ -115,7 +116,7 @@ class CogGAAgent(AgentBase):
     def _load_memory(self, memory: str | None) -> MemoryStream | None:
         if self.reflection == "off":
             return None
-        path = default_memory_path() if memory == "default" else (Path(memory) if memory else None)
+        path = memory_path(memory)
         if path is not None and path.exists():
             return MemoryStream.load(path, self.embedder, read_only=self.reflection == "frozen")
         if self.reflection == "frozen" and memory not in (None, "default"):

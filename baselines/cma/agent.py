@@ -30,11 +30,9 @@ class CMAAgent(AgentBase):
     @staticmethod
     def weight_files(kwargs: dict) -> list:
         """The checkpoint these options load (for ``runner``'s resume check)."""
-        from pathlib import Path
+        from baselines.cma.checkpoint import checkpoint_path
 
-        from baselines.cma.checkpoint import DEFAULT_CHECKPOINT
-
-        return [Path(kwargs["checkpoint"]) if kwargs.get("checkpoint") else DEFAULT_CHECKPOINT]
+        return [checkpoint_path(kwargs.get("checkpoint") or None)]
 
     def __init__(self, checkpoint: str | None = None, seed: int = 0, device: str = "cpu",
                  deterministic: bool = True) -> None:

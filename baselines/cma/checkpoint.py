@@ -80,9 +80,14 @@ def safe_load(path: str | Path, device: str = "cpu") -> object:
     return load_weights(path, map_location=device)
 
 
+def checkpoint_path(path: str | Path | None) -> Path:
+    """The file a ``checkpoint`` option names (None: the shipped checkpoint)."""
+    return Path(path) if path is not None else DEFAULT_CHECKPOINT
+
+
 def load_policy(path: str | Path | None = None, device: str = "cpu") -> tuple[CMAPolicy, dict]:
     """Load a policy saved by :func:`save_policy` (default: the shipped checkpoint); returns (policy, meta)."""
-    path = Path(path) if path is not None else DEFAULT_CHECKPOINT
+    path = checkpoint_path(path)
     if not path.is_file():
         raise FileNotFoundError(f"CMA checkpoint {path} does not exist; train one with "
                                 "`vlnce-train-cma` or pass checkpoint=None for the shipped one.")

@@ -66,11 +66,19 @@ def converted_model_dir() -> Path:
 ADAPTER_DIR = Path(__file__).resolve().parents[1] / "data" / "planner_adapter"
 
 
-def resolve_adapter(adapter: str | None) -> Path | None:
-    """'default' = the shipped planner adapter; a folder path; None = the base model."""
+def adapter_folder(adapter: str | None) -> Path | None:
+    """Where an ``adapter`` option points: 'default' = the shipped planner adapter; a folder path;
+    None = the base model (no folder). Not checked; :func:`resolve_adapter` checks."""
     if adapter in (None, "", "none"):
         return None
-    folder = ADAPTER_DIR if adapter == "default" else Path(adapter).expanduser()
+    return ADAPTER_DIR if adapter == "default" else Path(adapter).expanduser()
+
+
+def resolve_adapter(adapter: str | None) -> Path | None:
+    """'default' = the shipped planner adapter; a folder path; None = the base model."""
+    folder = adapter_folder(adapter)
+    if folder is None:
+        return None
     if not (folder / "adapter_config.json").exists() or not (folder / "adapter_model.safetensors").exists():
         raise FileNotFoundError(f"no LoRA adapter (adapter_config.json + adapter_model.safetensors) in {folder}; "
                                 "train one with `python -m scripts.train_planner train` or pass adapter=None.")
