@@ -92,7 +92,8 @@ def collect(args) -> int:
                                  "is_last": inputs.sub.is_last, "here": inputs.here, "history": inputs.history,
                                  "observations": inputs.observations, "memories": inputs.memories,
                                  "options": inputs.options(), "teacher": t_opt,
-                                 "policy": option_of_action(decision.action, descs)})
+                                 "policy": option_of_action(decision.action, descs),
+                                 "distances": option_distances(info["oracle_distances"], descs)})
             agent.commit(step, decision, action)
             obs, _, terminated, truncated, info = env.step(action)
             if terminated or truncated:
@@ -109,10 +110,40 @@ def collect(args) -> int:
     return 0
 
 
+def option_distances(distances: list, descriptions: list) -> list:
+    """The env's per-action geodesic distances (``info["oracle_distances"]``) in option order:
+    STOP first, then each described candidate's (None where the env masked it)."""
+    return [distances[0]] + [distances[d.index + 1] if d.index + 1 < len(distances) else None
+                             for d in descriptions]
+
+
+def progress_target(row: dict, order: list[int], tau: float) -> list[float] | None:
+    """A soft target over the options (in ``order``) crediting every move as good as the teacher's.
+
+    Where the teacher moves to the candidate nearest the goal, each move option k gets weight
+    ``exp(-(d_k - d_best) / tau)`` (d = the goal's geodesic after it; STOP 0), normalised: two
+    candidates ending equally near the goal are equally right, which a one-hot label on the
+    teacher's pick calls a mistake. None (use the teacher's one-hot label) where the row has no
+    distances, the teacher stops, or it explores out of a dead end (not the nearest candidate).
+    """
+    dist = row.get("distances")
+    teacher = int(row["teacher"])
+    if not dist or teacher == 0 or tau <= 0:
+        return None
+    moves = [d for d in dist[1:] if d is not None]
+    if not moves or dist[teacher] is None or dist[teacher] > min(moves) + 1e-6:
+        return None
+    w = [0.0 if i == 0 or dist[i] is None else float(np.exp(-(dist[i] - min(moves)) / tau)) for i in range(len(dist))]
+    w = [w[i] for i in order]
+    total = sum(w)
+    return [x / total for x in w]
+
+
 # ---------------------------------------------------------------------------------- training
 def render(row: dict, rng: np.random.Generator | None = None, dropout: float = 0.0,
-           shuffle: float = 0.0) -> tuple[str, list[str], int]:
-    """(prompt, options, teacher option) of a collected step, as the agent renders it.
+           shuffle: float = 0.0, with_order: bool = False) -> tuple:
+    """(prompt, options, teacher option) of a collected step, as the agent renders it (and, with
+    ``with_order``, the row's option index shown at each position).
 
     With ``rng``: each section is dropped with probability ``dropout`` (so the ablated prompts
     stay in distribution; the raw sub-instruction replaces the rationalized one with
@@ -126,6 +157,7 @@ def render(row: dict, rng: np.random.Generator | None = None, dropout: float = 0
 
     history, observations = keep(row["history"]), keep(row["observations"])
     options, teacher = list(row["options"]), int(row["teacher"])
+    order = list(range(len(options)))
     if history is None and observations is None and row["history"] is not None:  # (-) cognitive map
         options = [o.replace(prompts.PLANNER_VISITED, "") for o in options]
     if rng is not None and len(options) > 2 and rng.random() < shuffle:
@@ -135,7 +167,7 @@ def render(row: dict, rng: np.random.Generator | None = None, dropout: float = 0
     sub = row["sub_raw"] if rng is not None and rng.random() < dropout / 2 else row["sub_text"]
     prompt = prompts.planner_prompt(row["instruction"], sub, row["guidance"], row["step"], row["steps"],
                                     row["is_last"], row["here"], history, observations, keep(row["memories"]))
-    return prompt, options, teacher
+    return (prompt, options, teacher, order) if with_order else (prompt, options, teacher)
 
 
 def _backend():
@@ -183,7 +215,8 @@ def build_cache(args, backend, rows: list[dict], cache_dir: Path) -> list[dict]:
         for j, (row, views) in enumerate(zip(part, encoded)):
             for v, enc in enumerate(views):
                 examples.append({"h": tensors[f"{j}_{v}_h"], "answers": enc["answers"], "teacher": enc["teacher"],
-                                 "positions": enc["positions"], "episode_index": row["episode_index"], "view": v})
+                                 "target": enc["target"], "positions": enc["positions"],
+                                 "episode_index": row["episode_index"], "view": v})
     return examples
 
 
@@ -191,10 +224,10 @@ def _encode(args, backend, row: dict, view: int) -> dict:
     """One rendering of a row (its own seeded dropout/shuffle draw), tokenized once: the ids, the
     option numbers' tokens, each option line's end position and the teacher's option."""
     rng = np.random.default_rng([args.seed, row["episode_index"], row["t"], view])
-    prompt, options, teacher = render(row, rng, args.section_dropout, args.shuffle)
+    prompt, options, teacher, order = render(row, rng, args.section_dropout, args.shuffle, with_order=True)
     ids, positions = backend.option_positions(prompt, options)
     return {"ids": ids, "answers": backend.option_number_tokens(len(options)), "positions": positions,
-            "teacher": teacher}
+            "teacher": teacher, "target": progress_target(row, order, getattr(args, "tau", 0.0))}
 
 
 CHUNK = 100
@@ -202,16 +235,20 @@ MAX_OPTIONS = 10
 
 
 def _heldout(model, examples: list[dict], args, head: dict | None) -> dict:
-    """Teacher agreement, and STOP's recall and precision, on held-out examples."""
+    """Teacher agreement, the share of choices as good as the teacher's (``good``: the teacher's, or a
+    move whose soft target is at least half the best's), and STOP's recall and precision."""
     import torch
 
     if not examples:
-        return {"acc": float("nan"), "stop_recall": float("nan"), "stop_precision": float("nan")}
+        return {"acc": float("nan"), "good": float("nan"), "stop_recall": float("nan"), "stop_precision": float("nan")}
     with torch.inference_mode():
         pred = [int(_answer_logits(model, e, args, head).argmax()) for e in examples]
     teach = [e["teacher"] for e in examples]
     both = sum(p == t == 0 for p, t in zip(pred, teach))
+    good = [p == e["teacher"] or (e.get("target") is not None and e["target"][p] >= 0.5 * max(e["target"]))
+            for p, e in zip(pred, examples)]
     return {"acc": round(sum(p == t for p, t in zip(pred, teach)) / len(pred), 4),
+            "good": round(sum(good) / len(good), 4),
             "stop_recall": round(both / max(1, teach.count(0)), 4),
             "stop_precision": round(both / max(1, pred.count(0)), 4)}
 
@@ -287,8 +324,13 @@ def train(args) -> int:
     while state["seen"] < total:
         e = examples[int(order[state["seen"]])]
         logits = _answer_logits(model, e, args, head)
-        loss = torch.nn.functional.cross_entropy(logits[None], torch.tensor([e["teacher"]]),
-                                                 weight=weight[:len(logits)]) / args.accumulate
+        if e.get("target") is not None:  # --tau: every move as good as the teacher's is right
+            soft = torch.tensor(e["target"], dtype=logits.dtype)
+            loss = -(soft * torch.log_softmax(logits, -1)).sum() / args.accumulate
+        else:
+            # reduction "sum": with "mean" a single example's class weight divides itself out
+            loss = torch.nn.functional.cross_entropy(logits[None], torch.tensor([e["teacher"]]),
+                                                     weight=weight[:len(logits)], reduction="sum") / args.accumulate
         loss.backward()
         acc += 1
         right += int(int(logits.argmax()) == e["teacher"])
@@ -321,7 +363,7 @@ def train(args) -> int:
             recent = state["losses"][-args.save_every:]
             print(f"seen {state['seen']}/{total} examples, {state['tokens']} tokens, {state['seconds']:.0f} s, "
                   f"loss {np.mean(recent):.3f}, train acc {right / max(1, len(recent)):.2f}, "
-                  f"held-out ({len(held)} rows) acc {held_stats['acc']:.3f}, STOP recall "
+                  f"held-out ({len(held)} rows) acc {held_stats['acc']:.3f} good {held_stats['good']:.3f}, STOP recall "
                   f"{held_stats['stop_recall']:.2f} precision {held_stats['stop_precision']:.2f}", flush=True)
             right = 0
     print(json.dumps({"examples": len(examples), "heldout_rows": len(held), "epochs": args.epochs,
@@ -409,6 +451,9 @@ def main(argv: list[str] | None = None) -> int:
                         "index: the next token is the option number")
     t.add_argument("--head-lr", type=float, default=2e-3, help="learning rate of the score head")
     t.add_argument("--stop-weight", type=float, default=3.0, help="loss weight of the STOP label")
+    t.add_argument("--tau", type=float, default=0.0,
+                   help="metres: soft targets over moves, exp(-(geodesic after - best) / tau), from rows "
+                        "collected with distances (0: the teacher's one-hot label)")
     t.add_argument("--views", type=int, default=1, help="renders (dropout/shuffle draws) cached per row")
     t.add_argument("--holdout-from", type=int, default=10**9,
                    help="rows of train episodes from this index are held out (accuracy at each save)")

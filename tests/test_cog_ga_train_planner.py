@@ -44,6 +44,22 @@ def test_shuffle_moves_the_teacher_with_its_line():
     assert len(seen) > 1
 
 
+def test_progress_target_credits_moves_as_good_as_the_teachers():
+    import numpy as np
+
+    row = dict(ROW, options=ROW["options"] + ["In Rear, See sink, Is bathroom"], distances=[5.0, 3.0, 3.1, 6.0])
+    target = train_planner.progress_target(row, [0, 1, 2, 3], tau=0.5)
+    assert target[0] == 0 and abs(sum(target) - 1) < 1e-9
+    assert target[1] > target[2] > target[3] and target[2] / target[1] == pytest.approx(np.exp(-0.2))
+    assert train_planner.progress_target(row, [0, 2, 1, 3], tau=0.5)[2] == target[1]  # follows a shuffle
+    assert train_planner.progress_target(row, [0, 1, 2, 3], tau=0) is None  # one-hot label
+    assert train_planner.progress_target(dict(row, teacher=0), [0, 1, 2, 3], tau=0.5) is None  # STOP stays one-hot
+    assert train_planner.progress_target(dict(row, teacher=3), [0, 1, 2, 3], tau=0.5) is None  # dead-end exploration
+    assert train_planner.progress_target(ROW, [0, 1, 2], tau=0.5) is None  # rows collected without distances
+    _, opts, teacher, order = train_planner.render(row, np.random.default_rng(3), shuffle=1.0, with_order=True)
+    assert [row["options"][i] for i in order] == opts and order[teacher] == row["teacher"]
+
+
 def test_cached_top_layers_give_the_full_models_answer_logits():
     """Training runs only the top layers over cached lower-layer states: same logits as the model."""
     import torch
@@ -66,6 +82,14 @@ def test_collect_labels_train_steps_with_the_teacher(tmp_path):
     rows = [json.loads(line) for line in out.read_text().splitlines()]
     assert rows and all(0 <= r["teacher"] < len(r["options"]) and r["options"][0].startswith("STOP: Is ") for r in rows)
     assert rows[-1]["teacher"] == 0 and all(r["teacher"] > 0 for r in rows[:-1])  # the teacher drove: STOP last
+    for r in rows:  # the env's geodesic after each option: where a move gets nearer, the teacher's is the nearest
+        dist = r["distances"]
+        moves = [d for d in dist[1:] if d is not None]
+        assert len(dist) == len(r["options"]) and dist[0] > 0 and moves
+        if r["teacher"] > 0 and min(moves) < dist[0] - 0.1:
+            assert dist[r["teacher"]] == min(moves)
+    assert sum(r["teacher"] > 0 and min(d for d in r["distances"][1:] if d is not None) < r["distances"][0]
+               for r in rows) >= len(rows) // 2
     assert train_planner.main(args) == 0
     assert len(out.read_text().splitlines()) == len(rows)  # resumed: the episode is not collected twice
 
@@ -78,9 +102,10 @@ def test_collect_refuses_validation_splits(capsys):
 @pytest.mark.slow
 def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path, monkeypatch):
     data = tmp_path / "rows.jsonl"
-    data.write_text("\n".join(json.dumps(dict(ROW, teacher=k % 3)) for k in range(3)) + "\n")
+    distances = [[0.5, 1.0, 1.2], [4.0, 3.0, 3.2], [4.0, 3.3, 3.0]]  # STOP one-hot, then two soft targets
+    data.write_text("\n".join(json.dumps(dict(ROW, teacher=k, distances=distances[k])) for k in range(3)) + "\n")
     args = ["train", "--data", str(data), "--work", str(tmp_path / "w"), "--epochs", "1", "--layers", "1",
-            "--rank", "2", "--accumulate", "2", "--save-every", "2"]
+            "--rank", "2", "--accumulate", "2", "--save-every", "2", "--tau", "0.5"]
     assert train_planner.main(args) == 0
     adapter = tmp_path / "w" / "adapter"
     assert (adapter / "adapter_model.safetensors").exists() and (adapter / "adapter_config.json").exists()

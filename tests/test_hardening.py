@@ -384,7 +384,9 @@ def test_evaluated_agents_never_see_privileged_info(tmp_path) -> None:
     _, info = env.reset(options={"episode_index": 0})
     assert "oracle_action" not in info  # computed only with teacher=True
     _, info = _make(teacher=True).reset(options={"episode_index": 0})
-    assert info["oracle_action"] in range(6)
+    assert info["oracle_action"] in range(6) and "oracle_distances" in PRIVILEGED_INFO_KEYS
+    dist = info["oracle_distances"]  # the teacher's pick is the candidate ending nearest the goal
+    assert len(dist) == 6 and dist[info["oracle_action"]] == min(d for d in dist[1:] if d is not None)
 
 
 def test_episode_file_round_trip_still_reads(tmp_path) -> None:

@@ -115,7 +115,8 @@ class EnvConfig:
         waypoint_predictor: "oracle" (ground truth free space) or a registered learned one.
         render: When False no panorama is rendered (zeros), for fast tests of navigation logic.
         teacher: Compute the privileged ``info["oracle_action"]`` (the shortest-path teacher's
-            action) every step, for training and the oracle agent; it simulates K moves a step.
+            action) and ``info["oracle_distances"]`` (the goal's geodesic after each action) every
+            step, for training and the oracle agent; it simulates K moves a step.
         success_reward: Reward for stopping within ``success_distance``.
         step_penalty: Reward added each step (negative).
         invalid_action_penalty: Reward for a masked action (which does not move the agent).

@@ -12,7 +12,9 @@ step, plus ``success_reward`` on a STOP within ``success_distance``; a masked ac
 Privileged ``info`` keys (for teachers and analysis, never for evaluated agents; the runner
 strips them for every agent that does not declare ``privileged = True``): ``oracle_action`` (the
 shortest-path teacher's action, computed only with ``teacher=True``, since it simulates K moves a
-step), ``agent_pose`` (x, y, yaw) and ``reference_path`` (on reset).
+step), ``oracle_distances`` (with it: the goal's geodesic distance after each action, entry 0 =
+STOP = where the agent stands, ``None`` for a masked candidate; DAgger data credits every move as
+good as the teacher's), ``agent_pose`` (x, y, yaw) and ``reference_path`` (on reset).
 """
 
 from __future__ import annotations
@@ -38,7 +40,7 @@ from vlnce_gym.sensors.forking import check_same_process, note_render_context
 from vlnce_gym.spaces import action_space, clean_instruction, observation_space
 from vlnce_gym.waypoints.base import WaypointQuery, make_predictor
 
-PRIVILEGED_INFO_KEYS = ("oracle_action", "agent_pose", "reference_path")
+PRIVILEGED_INFO_KEYS = ("oracle_action", "oracle_distances", "agent_pose", "reference_path")
 ORACLE_STOP_DISTANCE = 1.0
 ORACLE_MIN_PROGRESS = 0.1
 ORACLE_REVISIT_RADIUS = 0.5  # m: a candidate ending this close to a visited pose is a step back
@@ -304,25 +306,20 @@ class VLNCEWaypointEnv(gym.Env):
     def _copy_obs(obs: dict) -> dict:
         return {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in obs.items()}
 
-    def oracle_action(self) -> int:
+    def oracle_action(self, ends: list | None = None) -> int:
         """The shortest-path teacher's action (privileged: reads the goal's geodesic field).
 
         STOP within ``ORACLE_STOP_DISTANCE`` of the goal; otherwise the candidate whose end is nearest
         the goal along the geodesic. When no candidate gets nearer by ``ORACLE_MIN_PROGRESS``, it
         prefers a candidate ending away from where the agent has already been (at least
         ``ORACLE_REVISIT_RADIUS`` from every pose of the trajectory), so it explores out of a dead
-        end instead of shuttling between two poses until ``max_steps``.
+        end instead of shuttling between two poses until ``max_steps``. ``ends``: this step's
+        :meth:`_candidate_ends`, when already simulated.
         """
         d = float(self.state.field.distance(self.state.pose[:2]))
         if d < ORACLE_STOP_DISTANCE:
             return 0
-        ends = []  # (action, geodesic of the end, the end's position)
-        for i, ((heading, dist, _), ok) in enumerate(zip(self.state.candidates, valid_mask(self.state.candidates), strict=True)):
-            if not ok:
-                continue
-            end = move_to_waypoint(self.state.grid, self.state.pose, float(heading), float(dist),
-                                   self.config.step_size).poses[-1][:2]
-            ends.append((i + 1, float(self.state.field.distance(end)), end))
+        ends = self._candidate_ends() if ends is None else ends
         if not ends:
             return 0
         best, best_d, _ = min(ends, key=lambda e: e[1])
@@ -333,6 +330,26 @@ class VLNCEWaypointEnv(gym.Env):
         visited = np.asarray(self.state.trajectory, dtype=float)[:, :2]  # only at a dead end
         fresh = [e for e in ends if np.min(np.linalg.norm(visited - e[2], axis=1)) >= ORACLE_REVISIT_RADIUS]
         return min(fresh, key=lambda e: e[1])[0] if fresh else best
+
+    def _candidate_ends(self) -> list[tuple[int, float, np.ndarray]]:
+        """(action, the goal's geodesic distance from its end, the end's position) per valid candidate."""
+        ends = []
+        for i, ((heading, dist, _), ok) in enumerate(zip(self.state.candidates, valid_mask(self.state.candidates), strict=True)):
+            if not ok:
+                continue
+            end = move_to_waypoint(self.state.grid, self.state.pose, float(heading), float(dist),
+                                   self.config.step_size).poses[-1][:2]
+            ends.append((i + 1, float(self.state.field.distance(end)), end))
+        return ends
+
+    def oracle_distances(self, ends: list | None = None) -> list[float | None]:
+        """The goal's geodesic distance after each action: entry 0 (STOP) where the agent stands,
+        entry k+1 from candidate k's end, ``None`` where candidate k is masked (privileged)."""
+        out: list[float | None] = [round(float(self.state.field.distance(self.state.pose[:2])), 3)]
+        out += [None] * len(self.state.candidates)
+        for action, dist, _ in self._candidate_ends() if ends is None else ends:
+            out[action] = round(dist, 3)
+        return out
 
     def _info(self, invalid: bool) -> dict:
         ep = self.state.episode
@@ -349,7 +366,9 @@ class VLNCEWaypointEnv(gym.Env):
             "agent_pose": self.state.pose.astype(float).tolist(),
         }
         if self.config.teacher:
-            info["oracle_action"] = self.oracle_action() if not self.state.done else 0
+            ends = [] if self.state.done else self._candidate_ends()
+            info["oracle_action"] = self.oracle_action(ends) if not self.state.done else 0
+            info["oracle_distances"] = self.oracle_distances(ends) if not self.state.done else []
         return info
 
     def episode_record(self) -> dict:
