@@ -186,6 +186,7 @@ def test_weight_files_name_what_each_agent_loads(tmp_path) -> None:
     assert {p.name for p in CogGARulesAgent.weight_files({})} == names - {"adapter_model.safetensors",
                                                                            "score_head.safetensors"}
     assert CogGAAgent.weight_files({"adapter": None, "memory": None}) == []
+    assert CogGARulesAgent.weight_files({"reflection": "off"}) == []  # (-) reflection reads no memory
     folder = tmp_path / "adapter"
     shutil.copytree(ADAPTER_DIR, folder)
     kwargs = {"adapter": str(folder)}

@@ -56,14 +56,15 @@ class CogGAAgent(AgentBase):
     @staticmethod
     def weight_files(kwargs: dict) -> list[Path]:
         """The files behind these options' decisions: the planner adapter (embedded model) and the
-        reflection memory (for ``runner`` to tell a resumed run whether they changed)."""
+        reflection memory unless reflection is "off" (for ``runner`` to tell a resumed run whether
+        they changed)."""
         from agents.cog_ga.llm.embedded import SCORE_HEAD, adapter_folder
 
         out = []
         folder = adapter_folder(kwargs.get("adapter", "default"))
         if kwargs.get("planner", "model") == "model" and kwargs.get("llm", "embedded") == "embedded" and folder:
             out += [folder / "adapter_model.safetensors", folder / SCORE_HEAD]
-        memory = memory_path(kwargs.get("memory", "default"))
+        memory = memory_path(kwargs.get("memory", "default")) if kwargs.get("reflection", "frozen") != "off" else None
         return out + ([memory] if memory else [])
 
     def __init__(self, llm: str = "embedded", reflection: str = "frozen", memory: str | None = "default",
