@@ -2,6 +2,7 @@
 
     python -m scripts.benchmark_mesh roundtrip --episodes 50 --work runs/mesh_rt
     python -m scripts.benchmark_mesh roundtrip --episodes 50 --geometry plan --work runs/mesh_plan
+    python -m scripts.benchmark_mesh roundtrip --episodes 50 --no-navmesh --work runs/mesh_drawn
     python -m scripts.benchmark_mesh navgrid --subdivide 4 --episode-index 1 --work runs/mesh_big
     python -m scripts.benchmark_mesh views --resolution 224 --work runs/mesh_rt
     python -m scripts.benchmark_mesh twostorey --work runs/two_storey
@@ -10,8 +11,11 @@
 shortest-path oracle through the procedural path and through the mesh path (dataset file +
 scenes_dir, rendering on) and compares NE / SPL / nDTW per episode (exact DTW on both sides,
 against the same dense reference); ``--geometry plan`` exports the houses as their occupancy
-grids see them, which isolates the mesh path from the drawn-vs-plan geometry. Each command
-prints one JSON line, peak memory included.
+grids see them, which isolates the mesh path from the drawn-vs-plan geometry. The export writes
+a navigation mesh beside each house, which the mesh path's walkable grid is built from;
+``--no-navmesh`` leaves it out, so the grid comes from the drawn mesh (what a scene without one
+gets). ``navgrid`` always measures the grid of the subdivided drawn mesh. Each command prints
+one JSON line, peak memory included.
 """
 
 from __future__ import annotations
@@ -50,7 +54,8 @@ def roundtrip(args) -> dict:
 
     work = Path(args.work)
     t = time.perf_counter()
-    res = export("val_unseen", args.episodes, work, geometry=args.geometry)
+    res = export("val_unseen", args.episodes, work, geometry=args.geometry,
+                 navmesh=not args.no_navmesh)
     export_s = time.perf_counter() - t
     kw = {
         "render": not args.no_render,
@@ -71,6 +76,7 @@ def roundtrip(args) -> dict:
     out = {
         "episodes": len(rows),
         "geometry": args.geometry,
+        "navmesh": not args.no_navmesh,
         "export_s": round(export_s, 1),
         "run_s": round(run_s, 1),
         "sr_procedural": float(np.mean([r["sr"][0] for r in rows])),
@@ -108,7 +114,9 @@ def navgrid(args) -> dict:
     first = src[args.episode_index]
     seed = seed_from_scene_id(first.scene_id)
     scan = scan_name(seed)
-    glb = export_house(src.houses.get(seed), work / "mp3d" / scan, scan, args.subdivide)
+    glb = export_house(
+        src.houses.get(seed), work / "mp3d" / scan, scan, args.subdivide, navmesh=False
+    )
     cache = work / "cache"
     for f in cache.glob("*.npz"):
         f.unlink()
@@ -225,6 +233,11 @@ def main(argv: list[str] | None = None) -> int:
         default="visual",
         choices=("visual", "plan"),
         help="roundtrip: export as drawn, or as the occupancy grid sees the house",
+    )
+    p.add_argument(
+        "--no-navmesh",
+        action="store_true",
+        help="roundtrip: export no navigation mesh (the grid is built from the drawn mesh)",
     )
     p.add_argument("--no-semantic", action="store_true", help="views: SAPIEN's file loader path")
     args = p.parse_args(argv)

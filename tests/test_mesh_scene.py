@@ -92,8 +92,23 @@ def test_exported_files(exported) -> None:
     assert raw["start_position"][2] == pytest.approx(-e.start_position[1])
 
 
+def _case(res: dict):
+    """(first episode, its scene file, its procedural house) of an export."""
+    e = read_dataset(res["episodes"]).episodes[0]
+    house = generate_house(int(e.info["source_scene_id"].rsplit("_", 1)[1]))
+    return e, resolve_scene_path(e.scene_id, res["scenes_dir"]), house
+
+
+def _cells_off(grid, house) -> int:
+    """How many cells of the procedural grid a mesh grid calls free where it is not, or not."""
+    proc = house.grid(0.18)
+    cells = np.argwhere(np.ones(proc.shape, dtype=bool))
+    on_mesh = grid.is_free(proc.to_world(cells)).reshape(proc.shape)
+    return int((on_mesh != proc.free).sum()) + abs(int(grid.free.sum()) - int(proc.free.sum()))
+
+
 def test_mesh_grid_matches_the_procedural_grid(exported) -> None:
-    """The export's free cells agree with the procedural grid's but for under 1% each way.
+    """The drawn mesh's free cells agree with the procedural grid's but for under 1% each way.
 
     What remains is real geometry the plan's rectangles do not follow: door jambs and paintings
     (mesh tighter), round plants and lamps, chairs around tables (plan tighter).
@@ -101,7 +116,9 @@ def test_mesh_grid_matches_the_procedural_grid(exported) -> None:
     e = read_dataset(exported["episodes"]).episodes[0]
     house = generate_house(int(e.info["source_scene_id"].rsplit("_", 1)[1]))
     path = resolve_scene_path(e.scene_id, exported["scenes_dir"])
-    mesh = MeshScene(e.scene_id, path, "z", anchors=[e.start_position]).grid(0.18)
+    scene = MeshScene(e.scene_id, path, "z", anchors=[e.start_position], navmesh=False)
+    assert not scene.uses_navmesh and scene.nav_path == path
+    mesh = scene.grid(0.18)
     proc = house.grid(0.18)
     xy = proc.to_world(np.argwhere(proc.free))
     inside = mesh.is_free(xy)
@@ -121,7 +138,7 @@ def test_plan_geometry_export_gives_the_procedural_grid_exactly(tmp_path) -> Non
     e = read_dataset(res["episodes"]).episodes[0]
     house = generate_house(int(e.info["source_scene_id"].rsplit("_", 1)[1]))
     path = resolve_scene_path(e.scene_id, res["scenes_dir"])
-    mesh = MeshScene(e.scene_id, path, "z", anchors=[e.start_position]).grid(0.18)
+    mesh = MeshScene(e.scene_id, path, "z", anchors=[e.start_position], navmesh=False).grid(0.18)
     proc = house.grid(0.18)
     cells = np.argwhere(np.ones(proc.shape, dtype=bool))
     on_mesh = mesh.is_free(proc.to_world(cells)).reshape(proc.shape)
@@ -130,6 +147,105 @@ def test_plan_geometry_export_gives_the_procedural_grid_exactly(tmp_path) -> Non
     assert mesh.free.sum() == proc.free.sum()
     with pytest.raises(ValueError, match="geometry must be one of visual, plan"):
         export("val_unseen", 1, tmp_path / "bad", geometry="boxes")
+
+
+def test_navmesh_beside_the_export_gives_the_procedural_grid_exactly(exported, tmp_path) -> None:
+    """The default export's <scan>.navmesh.glb: the grid built from it is the procedural one.
+
+    The drawn .glb (rendered) differs from the plan by some cells; the scene reads the nav mesh.
+    """
+    e, path, house = _case(exported)
+    nav = path.with_name(path.stem + ".navmesh.glb")
+    assert nav.is_file()
+    anchors = [e.start_position]
+    scene = MeshScene(e.scene_id, path, "z", nav_cache_dir=str(tmp_path), anchors=anchors)
+    assert scene.uses_navmesh and scene.nav_path == nav
+    grid = scene.grid(0.18)
+    assert grid.free.sum() > 10_000 and _cells_off(grid, house) == 0
+    drawn = MeshScene(e.scene_id, path, "z", nav_cache_dir=str(tmp_path), anchors=anchors,
+                      navmesh=False)
+    assert _cells_off(drawn.grid(0.18), house) > 50
+
+
+def test_scene_without_navmesh_builds_from_its_own_mesh(exported, tmp_path) -> None:
+    """A bare scene file (no nav mesh beside it) gets the grid of its rendered mesh, as before.
+
+    An export with ``navmesh=False`` writes none and removes one left by an earlier export.
+    """
+    import shutil
+
+    e, path, house = _case(exported)
+    bare = tmp_path / "mp3d" / path.stem / path.name
+    bare.parent.mkdir(parents=True)
+    shutil.copy(path, bare)
+    scene = MeshScene(e.scene_id, bare, "z", anchors=[e.start_position])
+    assert not scene.uses_navmesh and scene.nav_path == bare
+    drawn = MeshScene(e.scene_id, path, "z", anchors=[e.start_position], navmesh=False)
+    assert np.array_equal(scene.grid(0.18).free, drawn.grid(0.18).free)
+    assert _cells_off(scene.grid(0.18), house) > 50
+    res = export("val_unseen", 1, tmp_path / "out")
+    _, p2, _ = _case(res)
+    assert p2.with_name(p2.stem + ".navmesh.glb").is_file()
+    export("val_unseen", 1, tmp_path / "out", navmesh=False)
+    assert not p2.with_name(p2.stem + ".navmesh.glb").exists()
+
+
+def test_unreadable_navmesh_is_named(tmp_path) -> None:
+    """A damaged nav mesh beside a scene is an error naming it and how to fall back."""
+    import trimesh
+
+    from tests.test_heightgrid import box
+
+    glb = tmp_path / "room.glb"
+    trimesh.Trimesh(*box(0, 0, -0.05, 4, 4, 0), process=False).export(glb)
+    (tmp_path / "room.navmesh.glb").write_bytes(b"not a mesh")
+    scene = MeshScene("room.glb", glb, "y", nav_cache_dir=str(tmp_path / "cache"))
+    with pytest.raises(ValueError, match="navigation mesh beside scene room.glb is unusable"):
+        scene.grid(0.18)
+
+
+def test_nav_grid_cache_never_reuses_a_grid_of_another_mesh(exported, tmp_path) -> None:
+    """The cache keys on the file the grid came from: nav mesh, render mesh, a user's own.
+
+    Removing the nav mesh rebuilds from the render mesh; a user's nav mesh (here a .ply with a
+    pillar added, read in the scene's frame) and then a changed copy of it are each rebuilt.
+    """
+    import shutil
+
+    import trimesh
+
+    from tests.test_heightgrid import box, merge
+
+    e, path, house = _case(exported)
+    folder = tmp_path / "mp3d" / path.stem
+    folder.mkdir(parents=True)
+    for f in (path, path.with_name(path.stem + ".navmesh.glb")):
+        shutil.copy(f, folder / f.name)
+    glb, cache = folder / path.name, tmp_path / "cache"
+
+    def grid():
+        return MeshScene(e.scene_id, glb, "z", nav_cache_dir=str(cache), anchors=[e.start_position])
+
+    first = grid()
+    assert first.uses_navmesh and _cells_off(first.grid(0.18), house) == 0
+    assert grid().grid(0.18).free.sum() == first.grid(0.18).free.sum()  # cached
+    assert len(list(cache.glob("*.npz"))) == 1
+    (folder / f"{path.stem}.navmesh.glb").unlink()
+    render = grid()
+    assert not render.uses_navmesh and _cells_off(render.grid(0.18), house) > 50
+    assert len(list(cache.glob("*.npz"))) == 2
+    v, f = load_triangles(path.with_name(path.stem + ".navmesh.glb"), "z")
+    x, y = e.start_position[:2]
+    for size in (0.5, 1.0):  # a pillar at the start, then a bigger one in the same file
+        user = folder / f"{path.stem}.navmesh.ply"
+        trimesh.Trimesh(*merge((v, f), box(x - size, y - size, 0, x + size, y + size, 2.0)),
+                        process=False).export(user)
+        own = MeshScene(e.scene_id, glb, "z", nav_cache_dir=str(cache))
+        assert own.nav_path == user
+        g = own.grid(0.18)
+        assert not g.is_free(np.array([x, y])) and not g.is_free(np.array([x + 0.8 * size, y]))
+        assert _cells_off(g, house) > (2 * size / 0.05) ** 2 * 0.9
+    assert len(list(cache.glob("*.npz"))) == 4
 
 
 def test_env_runs_exported_episodes(exported, tmp_path) -> None:

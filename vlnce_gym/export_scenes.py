@@ -3,8 +3,9 @@
     vlnce-export-scenes --split val_unseen --episodes 50 --out data
 
 writes habitat's layout under ``--out``:
-``scene_datasets/mp3d/<scan>/<scan>.glb`` (+ ``_semantic.ply``, ``.house``, ``_objects.json``)
-and ``datasets/R2R_VLNCE_v1-3_preprocessed/<split>/<split>.json.gz`` (+ ``<split>_gt.json.gz``)
+``scene_datasets/mp3d/<scan>/<scan>.glb`` (+ ``_semantic.ply``, ``.house``, ``_objects.json``
+and the navigation mesh ``<scan>.navmesh.glb`` the walkable grid is built from) and
+``datasets/R2R_VLNCE_v1-3_preprocessed/<split>/<split>.json.gz`` (+ ``<split>_gt.json.gz``)
 in habitat's y-up frame, with scene ids ``mp3d/<scan>/<scan>.glb``. Run them here with
 ``dataset_path=.../<split>.json.gz, scenes_dir=<out>/scene_datasets`` (or in habitat-sim).
 """
@@ -30,11 +31,13 @@ def export(
     out: str | Path,
     subdivide: int = 0,
     geometry: str = "visual",
+    navmesh: bool = True,
 ) -> dict:
     """Export the first ``episodes`` episodes of a split and their houses; returns the paths.
 
     ``geometry``: "visual" (as drawn) or "plan" (as the occupancy grid sees the house; see
-    :mod:`vlnce_gym.scene.export`).
+    :mod:`vlnce_gym.scene.export`). ``navmesh=False``: no ``<scan>.navmesh.glb`` beside each
+    house (its walkable grid is then built from the drawn ``.glb``).
     """
     from tqdm import tqdm
 
@@ -61,6 +64,7 @@ def export(
                 scan,
                 subdivide,
                 geometry,
+                navmesh,
             )
             done.add(seed)
         eps.append(
@@ -100,10 +104,17 @@ def main(argv: list[str] | None = None) -> int:
         help="visual: as drawn; plan: as the occupancy grid sees it (footprint boxes, no wall "
         "hangings or door jambs), to check that the mesh path reproduces the procedural one",
     )
+    p.add_argument(
+        "--no-navmesh",
+        action="store_true",
+        help="write no <scan>.navmesh.glb: the walkable grid is then built from the drawn .glb",
+    )
     args = p.parse_args(argv)
     if args.subdivide < 0 or (args.episodes is not None and args.episodes < 1):
         p.error("--subdivide must be >= 0 and --episodes >= 1.")
-    res = export(args.split, args.episodes, args.out, args.subdivide, args.geometry)
+    res = export(
+        args.split, args.episodes, args.out, args.subdivide, args.geometry, not args.no_navmesh
+    )
     print(f"wrote {res['count']} episodes in {res['houses']} houses")
     for k in ("episodes", "gt", "scenes_dir"):
         print(f"  {k:10s} {res[k]}")

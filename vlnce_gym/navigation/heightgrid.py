@@ -32,7 +32,7 @@ AGENT_HEIGHT = 1.5  # habitat navmesh defaults
 MAX_CLIMB = 0.2
 MAX_SLOPE_DEG = 45.0
 CEILING_LOOKUP = 5.0  # metres above the head searched for a ceiling (indoor surfaces have one)
-_CACHE_VERSION = 3
+_CACHE_VERSION = 4
 _SPAN = 1.0e4  # key = cell * _SPAN + (z - zmin); heights span less than this
 _NEIGHBOURS = ((0, 1), (1, 0), (1, 1), (1, -1))  # half of the 8-neighbourhood (edges undirected)
 
@@ -318,11 +318,14 @@ def build_height_field(
     )
 
 
-def cache_key(path: str | Path, **params) -> str:
-    """Digest of a scene file (path, size, modification time) and the grid parameters."""
+def cache_key(path: str | Path, tag: str = "", **params) -> str:
+    """Digest of a mesh file (path, size, modification time), a tag and the grid parameters.
+
+    ``tag`` says how the file is read (e.g. its up axis).
+    """
     p = Path(path).resolve()
     st = p.stat()
-    text = f"{_CACHE_VERSION}|{p}|{st.st_size}|{st.st_mtime_ns}|{sorted(params.items())}"
+    text = f"{_CACHE_VERSION}|{p}|{st.st_size}|{st.st_mtime_ns}|{tag}|{sorted(params.items())}"
     return hashlib.sha1(text.encode()).hexdigest()[:16]
 
 
@@ -358,17 +361,21 @@ def load_height_field(path: Path) -> HeightField:
 
 
 def cached_height_field(
-    scene_path: str | Path, cache_dir: str | Path, load_mesh, **params
+    mesh_path: str | Path, cache_dir: str | Path, load_mesh, tag: str = "", **params
 ) -> HeightField:
-    """The height field of a scene file, from ``cache_dir`` when built before with these params.
+    """The height field of a mesh file, from ``cache_dir`` when built before with these params.
 
     Args:
-        scene_path: The mesh file (its size and mtime are part of the cache key).
+        mesh_path: The mesh file the field is built from (a scene's navigation mesh or the
+            scene file itself); its path, size and mtime are part of the cache key, so a grid
+            built from another file, or from this one before it changed, is never reused.
         cache_dir: Folder of ``<name>-<key>.npz`` files.
         load_mesh: Callable returning (vertices, faces) z-up, called only on a cache miss.
+        tag: More text for the key (how the file is read, e.g. its up axis).
         **params: Keywords of :func:`build_height_field`.
     """
-    file = Path(cache_dir) / f"{Path(scene_path).stem}-{cache_key(scene_path, **params)}.npz"
+    key = cache_key(mesh_path, tag, **params)
+    file = Path(cache_dir) / f"{Path(mesh_path).stem}-{key}.npz"
     if file.exists():
         try:
             return load_height_field(file)

@@ -7,15 +7,23 @@
 - ``<scan>_semantic.ply``: the same triangles with per-face ``object_id`` and ``category_id``;
 - ``<scan>.house``: the object list (``C`` category and ``O`` object lines of Matterport3D's
   format, with mpcat40 indices) that :mod:`vlnce_gym.scene.semantics` reads back;
-- ``<scan>_objects.json``: our own list (category, position, doors with their wall axis).
+- ``<scan>_objects.json``: our own list (category, position, doors with their wall axis);
+- ``<scan>.navmesh.glb``: the navigation mesh, the house as its occupancy grid sees it (the
+  ``"plan"`` geometry below, one mesh node, no materials). Like habitat's ``.navmesh`` beside a
+  scene's ``.glb``, it is what the walkable grid is built from
+  (:class:`~vlnce_gym.scene.mesh_scene.MeshScene` reads it when it is there); the ``.glb`` is
+  what is rendered and the semantic files are what is labelled. ``navmesh=False`` leaves it out
+  (the grid is then built from the ``.glb``).
 
-``subdivide`` splits every triangle into 4**subdivide (mesh-size benchmarks).
+``subdivide`` splits every triangle of the ``.glb`` and the semantic mesh into 4**subdivide
+(mesh-size benchmarks); the navigation mesh is never subdivided.
 
 ``geometry="plan"`` writes the house as its occupancy grid sees it instead of as it is drawn:
 each blocking piece is one box over its footprint (as tall as the piece), wall hangings and door
 jambs are left out. The mesh path must then reproduce the procedural path exactly, which checks
 the mesh path itself; the drawn geometry (``"visual"``, the default) differs from the plan's
-rectangles where pieces are round, hung on walls or not box-shaped.
+rectangles where pieces are round, hung on walls or not box-shaped (which is why the
+navigation mesh is drawn from the plan).
 """
 
 from __future__ import annotations
@@ -28,12 +36,14 @@ import numpy as np
 from vlnce_gym.scene.builder import CEILING_COLOR, _door_batch, _furniture_batch, _walls_batch
 from vlnce_gym.scene.house import House
 from vlnce_gym.scene.layout import FLOOR_COLORS, WALL_HEIGHT
+from vlnce_gym.scene.mesh_scene import NAVMESH_TAG
 from vlnce_gym.scene.meshes import MeshBatch
 from vlnce_gym.scene.semantics import MPCAT40, OURS_TO_MPCAT40, write_house_file, write_semantic_ply
 
 
 GEOMETRIES = ("visual", "plan")
 PLAN_COLOR = (0.6, 0.6, 0.6)
+NAVMESH_SUFFIX = NAVMESH_TAG + ".glb"  # <scan>.navmesh.glb beside <scan>.glb
 
 
 def _plan_batch(obj) -> MeshBatch:
@@ -95,12 +105,31 @@ def _subdivide(v: np.ndarray, t: np.ndarray, times: int):
     return v, t
 
 
+def write_navmesh(house: House, path: str | Path) -> Path:
+    """Write a house's navigation mesh (its ``"plan"`` geometry as one z-up mesh) to a GLB."""
+    import trimesh
+
+    verts, tris, base = [], [], 0
+    for _name, _cat, _oid, batch in house_parts(house, "plan"):
+        for _color, v, t, _n in batch.meshes():
+            verts.append(np.asarray(v, np.float64))
+            tris.append(np.asarray(t, np.int64) + base)
+            base += len(v)
+    mesh = trimesh.Trimesh(np.concatenate(verts), np.concatenate(tris), process=False)
+    scene = trimesh.Scene()
+    scene.add_geometry(mesh, geom_name="navmesh", node_name="navmesh")
+    path = Path(path)
+    path.write_bytes(scene.export(file_type="glb"))
+    return path
+
+
 def export_house(
     house: House,
     scan_dir: str | Path,
     scan: str | None = None,
     subdivide: int = 0,
     geometry: str = "visual",
+    navmesh: bool = True,
 ) -> Path:
     """Write a house's scene folder (see the module docstring); returns the GLB path."""
     import trimesh
@@ -160,4 +189,9 @@ def export_house(
     (scan_dir / f"{scan}_objects.json").write_text(
         json.dumps({"source": house.scene_id, "objects": objects, "doors": doors, "rooms": rooms})
     )
+    nav = scan_dir / f"{scan}{NAVMESH_SUFFIX}"
+    if navmesh:
+        write_navmesh(house, nav)
+    elif nav.exists():  # a re-export without one must not leave an old one to be read
+        nav.unlink()
     return glb

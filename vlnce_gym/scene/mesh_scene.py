@@ -6,6 +6,13 @@ list when it has one) and ``grid(agent_radius)``, an occupancy grid built from t
 walkable height grid (:mod:`vlnce_gym.navigation.heightgrid`, cached on disk). Meshes are read
 with trimesh and turned z-up: Matterport3D meshes (``mp3d/`` scenes), .ply and .obj are z-up
 already; other .glb/.gltf files follow glTF's y-up convention (``scene_up`` overrides).
+
+The grid is built from a *navigation mesh* beside the scene file when there is one, as habitat
+keeps a ``.navmesh`` beside each scene's ``.glb``: ``<stem>.navmesh.glb`` (or ``.gltf``, ``.obj``,
+``.ply``) beside ``<stem>.glb``, read in the scene's frame (the same up axis). Our exports write
+one (the house as its occupancy grid sees it); other scenes (a Matterport3D copy, your own GLB)
+get their grid from the rendered mesh itself unless one is put beside them. The scene's
+``nav_path`` says which file the grid came from; the rendered and semantic meshes are unchanged.
 """
 
 from __future__ import annotations
@@ -30,6 +37,7 @@ from vlnce_gym.navigation.heightgrid import (
 from vlnce_gym.scene.layout import Door, HouseLayout
 
 MESH_SUFFIXES = (".glb", ".gltf", ".obj", ".ply")
+NAVMESH_TAG = ".navmesh"  # <stem>.navmesh.glb (any of MESH_SUFFIXES) beside <stem>.glb
 HABITAT_PREFIX = "data/scene_datasets/"
 SNAP_DISTANCE = 0.3  # a start/goal this close to free space is moved onto it; farther is refused
 HEIGHT_TOLERANCE = 0.5  # metres between an episode point's height and the floor under it
@@ -81,6 +89,15 @@ def up_axis(path: Path, scene_up: str = "auto") -> str:
     if "mp3d" in [part.lower() for part in path.parts] or path.suffix.lower() in (".ply", ".obj"):
         return "z"
     return "y"
+
+
+def find_navmesh(path: Path) -> Path | None:
+    """The navigation mesh beside a scene file (``<stem>.navmesh.glb``, ...), or None."""
+    for suffix in MESH_SUFFIXES:
+        nav = path.with_name(path.stem + NAVMESH_TAG + suffix)
+        if nav.is_file():
+            return nav
+    return None
 
 
 def load_triangles(path: Path, up: str) -> tuple[np.ndarray, np.ndarray]:
@@ -140,13 +157,23 @@ class MeshScene:
     anchors: list = field(default_factory=list)  # episode points choosing the walkable component
     layout: HouseLayout | None = None
     objects: list = field(default_factory=list)
+    navmesh: bool = True  # build the grid from the navigation mesh beside the file, if any
+    nav_path: Path | None = None  # the file the walkable grid is built from (set at init)
     _grids: dict = field(default_factory=dict, repr=False)
     _hf: object = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
-        """Read the doors of the scene's object list (if any) into its layout."""
+        """Pick the mesh the grid comes from; read the object list's doors into the layout."""
+        self.path = Path(self.path)
+        if self.nav_path is None:
+            self.nav_path = (find_navmesh(self.path) if self.navmesh else None) or self.path
         if self.layout is None:
             self.layout = HouseLayout(-1, (), tuple(self._doors()), (), (0.0, 0.0, 0.0, 0.0))
+
+    @property
+    def uses_navmesh(self) -> bool:
+        """Whether the walkable grid comes from a navigation mesh (not the rendered file)."""
+        return self.nav_path != self.path
 
     @property
     def rooms(self) -> tuple:
@@ -179,13 +206,26 @@ class MeshScene:
                 )
         return doors
 
+    def _nav_triangles(self) -> tuple[np.ndarray, np.ndarray]:
+        try:
+            return load_triangles(self.nav_path, self.up)
+        except ValueError as err:
+            if not self.uses_navmesh:
+                raise
+            raise ValueError(
+                f"the navigation mesh beside scene {self.scene_id} is unusable: "
+                f"{str(err).rstrip('.')}; fix or remove {self.nav_path.name} to build the grid "
+                "from the scene's own mesh."
+            ) from None
+
     def height_field(self):
-        """The walkable height field, from the disk cache when built before."""
+        """The walkable height field of ``nav_path``, from the disk cache when built before."""
         if self._hf is None:
             self._hf = cached_height_field(
-                self.path,
+                self.nav_path,
                 _cache_dir(self.path, self.nav_cache_dir),
-                lambda: load_triangles(self.path, self.up),
+                self._nav_triangles,
+                tag=f"up={self.up}",
                 resolution=DEFAULT_RESOLUTION,
                 agent_height=self.agent_height,
                 max_climb=self.max_climb,
