@@ -192,6 +192,34 @@ def test_option_scoring_reads_each_line_end_and_matches_the_training_path():
     assert choice.index == int(torch.tensor(served).argmax())
 
 
+def test_option_scoring_reuses_the_shared_prefix_and_scores_as_a_full_pass():
+    """A step's prompt shares the instruction with the last one: only the rest is computed, and the
+    scores equal a fresh full pass's."""
+    import torch
+
+    from agents.cog_ga.llm.hf import HFBackend
+
+    backend = train_planner._backend()
+    head = {"weight": torch.randn(backend.model.config.hidden_size, generator=torch.Generator().manual_seed(1)) * 0.1,
+            "bias": torch.tensor(0.0)}
+    make = lambda reuse: HFBackend(name="t", model=backend.model, tokenizer=backend.tokenizer,  # noqa: E731
+                                   choice_mode="score", score_head=head, kv_reuse=reuse)
+    reusing, fresh = make(True), make(False)
+    first, _ = train_planner.render(ROW)[:2]
+    later = dict(ROW, history="Go Left, Is kitchen, See fridge", options=["STOP: Is kitchen, the fridge 0.8 m away",
+                                                                          "In Right, See sink, Is kitchen"])
+    prompt, options, _ = train_planner.render(later)
+    reusing.option_head_scores(first, ROW["options"])
+    ids, positions = reusing.option_positions(prompt, options)
+    reused, _ = reusing.option_head_scores(prompt, options)
+    cache, kept_ids = reusing._kv
+    assert kept_ids == ids and cache.get_seq_length() == len(ids)
+    assert torch.allclose(torch.tensor(reused), torch.tensor(fresh.option_head_scores(prompt, options)[0]), atol=1e-4)
+    assert fresh._kv == (None, ())
+    shared = next(i for i, (a, b) in enumerate(zip(reusing.option_positions(first, ROW["options"])[0], ids)) if a != b)
+    assert 50 < shared < min(positions)  # the header and instruction were not computed again
+
+
 def test_score_mode_without_a_head_is_refused():
     from agents.cog_ga.llm.hf import HFBackend
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import time
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
@@ -65,6 +65,8 @@ class HFBackend(LLMBackend):
     tokenizer: object = None
     choice_mode: str = "loglik"
     score_head: dict | None = None  # {"weight": (D,), "bias": ()} tensors, for choice_mode "score"
+    kv_reuse: bool = True  # option scoring reuses the keys/values of the last call's shared token prefix
+    _kv: tuple = field(default=(None, ()), repr=False)  # (cache, its token ids)
 
     def __post_init__(self) -> None:
         """Check the choice mode."""
@@ -214,11 +216,31 @@ class HFBackend(LLMBackend):
 
         ids, positions = self.option_positions(prompt, options)
         with torch.inference_mode():
-            hidden = self.model.model(input_ids=torch.tensor([ids])).last_hidden_state[0, positions].float()
+            hidden = self._hidden_at(ids, positions)
             scores = hidden @ self.score_head["weight"].float() + self.score_head["bias"].float()
             if "stop_bias" in self.score_head:  # STOP's offset, calibrated on held-out train rows
                 scores[0] += self.score_head["stop_bias"].float()
         return torch.log_softmax(scores, dim=-1).tolist(), len(ids)
+
+    def _hidden_at(self, ids: list[int], positions: list[int]):
+        """The last hidden states at ``positions``. With ``kv_reuse`` the keys and values of the
+        longest token prefix shared with the previous call are kept (an episode's steps share the
+        chat header, the instruction and often the current step), so only the rest is computed;
+        the states are those of a full pass up to float rounding."""
+        import torch
+
+        cache, last = self._kv
+        keep = 0
+        if self.kv_reuse and cache is not None:
+            limit = min(len(last), min(positions))  # every scored position is computed afresh
+            while keep < limit and last[keep] == ids[keep]:
+                keep += 1
+        if keep:
+            cache.crop(keep - cache.get_seq_length())  # a negative count removes that many tokens
+        out = self.model.model(input_ids=torch.tensor([ids[keep:]]), past_key_values=cache if keep else None,
+                               use_cache=self.kv_reuse)
+        self._kv = (out.past_key_values, list(ids)) if self.kv_reuse else (None, ())
+        return out.last_hidden_state[0, [p - keep for p in positions]].float()
 
     def option_index_scores(self, prompt: str, options: list[str]) -> tuple[list[float], int]:
         """log P(option number | prompt + numbered options), renormalised over the options."""
