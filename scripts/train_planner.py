@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from agents.cog_ga.llm.embedded import PROMPT_SETTINGS
 from scripts.planner_layers import lower_states, top_logits, top_scores
 
 SHIP_DIR = Path(__file__).resolve().parents[1] / "agents" / "cog_ga" / "data" / "planner_adapter"
@@ -141,9 +142,11 @@ def progress_target(row: dict, order: list[int], tau: float) -> list[float] | No
 
 # ---------------------------------------------------------------------------------- training
 def render(row: dict, rng: np.random.Generator | None = None, dropout: float = 0.0,
-           shuffle: float = 0.0, with_order: bool = False) -> tuple:
+           shuffle: float = 0.0, with_order: bool = False, stop_line: str = "place") -> tuple:
     """(prompt, options, teacher option) of a collected step, as the agent renders it (and, with
-    ``with_order``, the row's option index shown at each position).
+    ``with_order``, the row's option index shown at each position). ``stop_line="step"``: the
+    STOP option also says which step ("STOP: step 2 of 3, Is ..."), as the agent with such an
+    adapter words it.
 
     With ``rng``: each section is dropped with probability ``dropout`` (so the ablated prompts
     stay in distribution; the raw sub-instruction replaces the rationalized one with
@@ -157,6 +160,8 @@ def render(row: dict, rng: np.random.Generator | None = None, dropout: float = 0
 
     history, observations = keep(row["history"]), keep(row["observations"])
     options, teacher = list(row["options"]), int(row["teacher"])
+    if stop_line == "step":
+        options[0] = prompts.stop_with_step(options[0], int(row["step"]), int(row["steps"]))
     order = list(range(len(options)))
     if history is None and observations is None and row["history"] is not None:  # (-) cognitive map
         options = [o.replace(prompts.PLANNER_VISITED, "") for o in options]
@@ -190,6 +195,8 @@ def _chunk_key(args, part: list[dict]) -> str:
 
     settings = {"top": args.layers, "seed": args.seed, "dropout": args.section_dropout, "shuffle": args.shuffle,
                 "views": args.views}
+    if getattr(args, "stop_line", "place") != "place":  # (the first runs' keys stay as they were)
+        settings["stop_line"] = args.stop_line
     return hashlib.sha1(json.dumps([settings, part], sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -224,7 +231,8 @@ def _encode(args, backend, row: dict, view: int) -> dict:
     """One rendering of a row (its own seeded dropout/shuffle draw), tokenized once: the ids, the
     option numbers' tokens, each option line's end position and the teacher's option."""
     rng = np.random.default_rng([args.seed, row["episode_index"], row["t"], view])
-    prompt, options, teacher, order = render(row, rng, args.section_dropout, args.shuffle, with_order=True)
+    prompt, options, teacher, order = render(row, rng, args.section_dropout, args.shuffle, with_order=True,
+                                             stop_line=getattr(args, "stop_line", "place"))
     ids, positions = backend.option_positions(prompt, options)
     return {"ids": ids, "answers": backend.option_number_tokens(len(options)), "positions": positions,
             "teacher": teacher, "target": progress_target(row, order, getattr(args, "tau", 0.0))}
@@ -352,6 +360,7 @@ def train(args) -> int:
             t0 = time.time()
             state["heldout"].append([state["seen"], held_stats])
             model.save_pretrained(str(adapter_dir))
+            (adapter_dir / PROMPT_SETTINGS).write_text(json.dumps({"stop_line": args.stop_line}) + "\n")
             if head is not None:
                 from safetensors.torch import save_file
 
@@ -398,6 +407,9 @@ def ship(args) -> int:
         return 2
     SHIP_DIR.mkdir(parents=True, exist_ok=True)
     shutil.copy2(src / "adapter_model.safetensors", SHIP_DIR / "adapter_model.safetensors")
+    (SHIP_DIR / PROMPT_SETTINGS).unlink(missing_ok=True)
+    if (src / PROMPT_SETTINGS).exists():  # how the STOP line was worded in training
+        shutil.copy2(src / PROMPT_SETTINGS, SHIP_DIR / PROMPT_SETTINGS)
     (SHIP_DIR / "score_head.safetensors").unlink(missing_ok=True)
     if (src / "score_head.safetensors").exists():
         from safetensors.torch import load_file, save_file
@@ -451,6 +463,9 @@ def main(argv: list[str] | None = None) -> int:
                         "index: the next token is the option number")
     t.add_argument("--head-lr", type=float, default=2e-3, help="learning rate of the score head")
     t.add_argument("--stop-weight", type=float, default=3.0, help="loss weight of the STOP label")
+    t.add_argument("--stop-line", choices=("place", "step"), default="place",
+                   help="STOP's option line: 'place' (STOP: Is kitchen, the fridge 1.2 m away) or 'step' (also "
+                        "which step: STOP: step 2 of 3, ...); saved in the adapter's prompt.json for the agent")
     t.add_argument("--tau", type=float, default=0.0,
                    help="metres: soft targets over moves, exp(-(geodesic after - best) / tau), from rows "
                         "collected with distances (0: the teacher's one-hot label)")
@@ -478,6 +493,7 @@ def main(argv: list[str] | None = None) -> int:
     k.add_argument("--criterion", choices=("f1", "episode"), default="f1",
                    help="f1: STOP's per-step F1; episode: the share of held-out episodes whose first predicted "
                         "STOP falls where the teacher stops")
+    k.add_argument("--stop-line", choices=("place", "step"), default="place", help="as the training run's")
     k.add_argument("--cache", default=None,
                    help="a training run's cache folder: read the held-out rows' states from it (pass the same "
                         "--data, --section-dropout and --shuffle as that run) instead of caching them again")

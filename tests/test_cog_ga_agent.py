@@ -85,6 +85,29 @@ def test_model_planner_ablations_change_the_prompt_as_stated(env):
     assert f"): {no_rat['sub_instruction']}\n" in no_rat["prompt"]
 
 
+def test_stop_line_says_the_step_when_the_adapter_was_trained_so(env, tmp_path):
+    """An adapter whose prompt.json says "stop_line": "step" gets 'STOP: step k of n, ...' (auto);
+    the shipped adapter, without one, the plain 'STOP: Is ...'; the option can be set by hand."""
+    import re
+    import shutil
+
+    from agents.cog_ga.agent import CogGAAgent
+    from agents.cog_ga.llm.embedded import ADAPTER_DIR, adapter_prompt
+
+    assert adapter_prompt(ADAPTER_DIR) == {} or adapter_prompt(ADAPTER_DIR)["stop_line"] in ("place", "step")
+    trained = tmp_path / "adapter"
+    shutil.copytree(ADAPTER_DIR, trained)
+    (trained / "prompt.json").write_text(json.dumps({"stop_line": "step"}))
+    agent = CogGAAgent(llm="embedded", adapter=str(trained), embedder="hash", cache=None, memory=None)
+    assert agent.stop_line == "step"
+    assert CogGAAgent(**FAST).stop_line == "place"  # not the embedded model: the plain line
+    step = _first_prompt(env, stop_line="step")
+    assert re.match(r"STOP: (step \d of \d|last step), Is ", step["options"][0])
+    assert _first_prompt(env)["options"][0].startswith("STOP: Is ")
+    with pytest.raises(ValueError, match="stop_line"):
+        CogGAAgent(**FAST, stop_line="sometimes")
+
+
 def test_ablation_switches(env):
     obs, info = env.reset(options={"episode_index": 1})
     no_rat = make_agent("cog-ga-rules", dict(FAST, rationalization=False))

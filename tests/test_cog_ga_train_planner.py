@@ -31,6 +31,16 @@ def test_render_matches_the_agent_prompt_and_drops_sections():
     assert ROW["sub_raw"] in dropped and not any("(visited)" in o for o in opts)
 
 
+def test_stop_line_with_the_step():
+    from agents.cog_ga.prompts import stop_with_step
+
+    row = dict(ROW, options=["STOP: Is hallway, no fridge in sight"] + ROW["options"][1:])
+    _, options, _ = train_planner.render(row, stop_line="step")
+    assert options[0] == "STOP: step 1 of 2, Is hallway, no fridge in sight" and options[1:] == row["options"][1:]
+    assert stop_with_step("STOP: Is kitchen, the fridge 1.0 m away", 2, 2) == "STOP: last step, Is kitchen, the fridge 1.0 m away"
+    assert train_planner.render(row)[1][0] == row["options"][0]  # the plain line by default
+
+
 def test_shuffle_moves_the_teacher_with_its_line():
     import numpy as np
 
@@ -105,11 +115,12 @@ def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path, monkeypatch)
     distances = [[0.5, 1.0, 1.2], [4.0, 3.0, 3.2], [4.0, 3.3, 3.0]]  # STOP one-hot, then two soft targets
     data.write_text("\n".join(json.dumps(dict(ROW, teacher=k, distances=distances[k])) for k in range(3)) + "\n")
     args = ["train", "--data", str(data), "--work", str(tmp_path / "w"), "--epochs", "1", "--layers", "1",
-            "--rank", "2", "--accumulate", "2", "--save-every", "2", "--tau", "0.5"]
+            "--rank", "2", "--accumulate", "2", "--save-every", "2", "--tau", "0.5", "--stop-line", "step"]
     assert train_planner.main(args) == 0
     adapter = tmp_path / "w" / "adapter"
     assert (adapter / "adapter_model.safetensors").exists() and (adapter / "adapter_config.json").exists()
     assert (adapter / "score_head.safetensors").exists()  # the default objective scores option lines
+    assert json.loads((adapter / "prompt.json").read_text()) == {"stop_line": "step"}  # read by the agent
     progress = json.loads((tmp_path / "w" / "progress.json").read_text())
     assert progress["seen"] == 3 and progress["tokens"] > 3 * 100
     before = (adapter / "adapter_model.safetensors").read_bytes()
@@ -120,7 +131,7 @@ def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path, monkeypatch)
     assert json.loads((tmp_path / "w" / "progress.json").read_text())["seen"] == 6
     assert (adapter / "adapter_model.safetensors").read_bytes() != before
     cal = ["calibrate", "--data", str(data), "--work", str(tmp_path / "w"), "--holdout-from", "0", "--holdout-to", "1",
-           "--layers", "1"]
+           "--stop-line", "step", "--layers", "1"]
     assert train_planner.main(cal) == 0  # STOP's offset chosen on those (train) rows, stored in the head
     from safetensors.torch import load_file
 
@@ -133,7 +144,7 @@ def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path, monkeypatch)
     again.mkdir()
     (again / "adapter").symlink_to(adapter, target_is_directory=True)
     cached = ["calibrate", "--data", str(data), "--work", str(again), "--holdout-from", "0", "--holdout-to", "1",
-              "--layers", "1", "--cache", str(tmp_path / "w" / "cache")]
+              "--stop-line", "step", "--layers", "1", "--cache", str(tmp_path / "w" / "cache")]
     assert train_planner.main(cached) == 0  # the training run's states are read, nothing is cached again
     assert sorted((tmp_path / "w" / "cache").iterdir()) == chunks and not (again / "cache").exists()
     assert json.loads((again / "calibration.json").read_text())["rows"] == 3
@@ -141,6 +152,7 @@ def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path, monkeypatch)
     assert train_planner.main(["ship", "--work", str(tmp_path / "w"), "--stop-bias", "1.25"]) == 0
     shipped = load_file(str(tmp_path / "ship" / "score_head.safetensors"))
     assert float(shipped["stop_bias"]) == 1.25 and torch_equal(shipped["weight"], head["weight"])
+    assert json.loads((tmp_path / "ship" / "prompt.json").read_text()) == {"stop_line": "step"}
 
 
 def torch_equal(a, b) -> bool:

@@ -182,9 +182,9 @@ def test_weight_files_name_what_each_agent_loads(tmp_path) -> None:
     from agents.cog_ga.llm.embedded import ADAPTER_DIR
 
     names = {p.name for p in CogGAAgent.weight_files({})}
-    assert {"adapter_model.safetensors", "score_head.safetensors"} <= names and len(names) == 3
+    assert {"adapter_model.safetensors", "score_head.safetensors", "prompt.json"} <= names and len(names) == 4
     assert {p.name for p in CogGARulesAgent.weight_files({})} == names - {"adapter_model.safetensors",
-                                                                           "score_head.safetensors"}
+                                                                           "score_head.safetensors", "prompt.json"}
     assert CogGAAgent.weight_files({"adapter": None, "memory": None}) == []
     assert CogGARulesAgent.weight_files({"reflection": "off"}) == []  # (-) reflection reads no memory
     folder = tmp_path / "adapter"

@@ -30,7 +30,7 @@ from agents.cog_ga.describer import SemanticDescriber
 from agents.cog_ga.embeddings import make_embedder
 from agents.cog_ga.instruction import InstructionProcessor
 from agents.cog_ga.llm import make_llm
-from agents.cog_ga.llm.embedded import cache_root
+from agents.cog_ga.llm.embedded import PROMPT_SETTINGS, SCORE_HEAD, adapter_folder, adapter_prompt, cache_root
 from agents.cog_ga.memory import MemoryStream, optimal_distance
 from agents.cog_ga.mentions import MentionFinder
 from agents.cog_ga.planner import Planner, PlannerWeights
@@ -58,12 +58,10 @@ class CogGAAgent(AgentBase):
         """The files behind these options' decisions: the planner adapter (embedded model) and the
         reflection memory unless reflection is "off" (for ``runner`` to tell a resumed run whether
         they changed)."""
-        from agents.cog_ga.llm.embedded import SCORE_HEAD, adapter_folder
-
         out = []
         folder = adapter_folder(kwargs.get("adapter", "default"))
         if kwargs.get("planner", "model") == "model" and kwargs.get("llm", "embedded") == "embedded" and folder:
-            out += [folder / "adapter_model.safetensors", folder / SCORE_HEAD]
+            out += [folder / "adapter_model.safetensors", folder / SCORE_HEAD, folder / PROMPT_SETTINGS]
         memory = memory_path(kwargs.get("memory", "default")) if kwargs.get("reflection", "frozen") != "off" else None
         return out + ([memory] if memory else [])
 
@@ -73,17 +71,26 @@ class CogGAAgent(AgentBase):
                  rationalize_with_llm: str | bool = "auto", cache: str | None = "default",
                  embedder: str = "minilm", weights: dict | None = None, stop_distance: float = 1.8,
                  max_steps: int = 15, trace: bool = True, llm_prompt: str = "short", llm_options: dict | None = None,
-                 colors: str = "rendered", history_len: int = 2, seed: int = 0) -> None:
+                 colors: str = "rendered", history_len: int = 2, stop_line: str = "auto", seed: int = 0) -> None:
         """Build the agent; every option is a plain JSON value so ``--agent-kwargs`` can set it.
 
         ``planner``: "model" (the LLM's answer is the action) or "rules" (the fused baseline).
         ``adapter``: the LoRA planner adapter for the embedded model ("default" = shipped, a
         folder, or None = the base model); only with ``planner="model"`` and ``llm="embedded"``.
+        ``stop_line``: how the STOP option reads: "place" ("STOP: Is kitchen, the fridge 1.2 m
+        away"), "step" (also which step: "STOP: step 2 of 3, Is ...") or "auto" (the one the
+        embedded adapter was trained with, its prompt.json; else "place").
         """
         if reflection not in REFLECTION_MODES:
             raise ValueError(f"reflection must be one of {REFLECTION_MODES}, got {reflection!r}.")
         if planner not in PLANNERS:
             raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}.")
+        if stop_line not in ("auto", *prompts.STOP_LINES):
+            raise ValueError(f"stop_line must be 'auto' or one of {prompts.STOP_LINES}, got {stop_line!r}.")
+        if stop_line == "auto":
+            trained = adapter_prompt(adapter_folder(adapter)) if planner == "model" and llm == "embedded" else {}
+            stop_line = trained.get("stop_line", "place")
+        self.stop_line = stop_line
         cache_path = cache_root() / "prompt_cache.sqlite" if cache == "default" else cache
         opts = dict(llm_options or {})
         if planner == "model" and llm == "embedded":
@@ -190,7 +197,11 @@ class CogGAAgent(AgentBase):
             observations=self.map.observation_chain_short(limit=self.history_len) if self.use_map else None,
             memories=step["memories"][:1] if self.memory is not None else None,
             visited=[bool(v > 0.5) for v in step["revisit"]] if self.use_map else None,
-            stop=stop_text(step["here"].room, step["here"].object_depth, sub.what or ""))
+            stop=self._stop_text(step, proc.i + 1, len(proc.subs)))
+
+    def _stop_text(self, step: dict, k: int, n: int) -> str:
+        text = stop_text(step["here"].room, step["here"].object_depth, step["sub"].what or "")
+        return prompts.stop_with_step(text, k, n) if self.stop_line == "step" else text
 
     def rules_args(self, step: dict) -> dict:
         """The rules planner's arguments for a prepared step (the baseline, the fallback, DAgger)."""

@@ -54,6 +54,11 @@ PLANNER_QUESTION = "Which option do you choose next? STOP if you have arrived."
 PLANNER_STOP = "STOP"
 # the STOP option says where the agent stands, read against the current step's target object
 PLANNER_STOP_HERE = "STOP: Is {room}, {target}"
+# with an adapter trained so (its prompt.json says "stop_line": "step"), STOP also says which step
+# of the instruction the agent is on: "STOP: step 2 of 3, Is hallway, ..." / "STOP: last step, Is ..."
+PLANNER_STOP_STEP = "step {step} of {steps}, "
+PLANNER_STOP_LAST = "last step, "
+STOP_LINES = ("place", "step")
 PLANNER_TARGET_SEEN = "the {what} {d:.1f} m away"
 PLANNER_TARGET_UNSEEN = "no {what} in sight"
 PLANNER_CANDIDATE = "In {direction}, See {objects}, Is {room}{visited}"
@@ -100,3 +105,12 @@ def planner_prompt(instruction: str, sub_instruction: str, guidance_text: str, s
     parts.append(here)
     parts.append(PLANNER_QUESTION)
     return "\n".join(parts)
+
+
+def stop_with_step(stop: str, step: int, steps: int) -> str:
+    """'STOP: Is hallway, ...' -> 'STOP: step 2 of 3, Is hallway, ...' ('last step' on the last)."""
+    head = "STOP: "
+    if not stop.startswith(head):
+        return stop
+    where = PLANNER_STOP_LAST if step >= steps else PLANNER_STOP_STEP.format(step=step, steps=steps)
+    return head + where + stop[len(head):]

@@ -86,6 +86,20 @@ def resolve_adapter(adapter: str | None) -> Path | None:
 
 
 SCORE_HEAD = "score_head.safetensors"
+PROMPT_SETTINGS = "prompt.json"  # how an adapter's training rendered the prompt (e.g. {"stop_line": "step"})
+
+
+def adapter_prompt(folder: Path | None) -> dict:
+    """The prompt settings an adapter was trained with ({} for none, as the first adapters)."""
+    import json
+
+    path = Path(folder) / PROMPT_SETTINGS if folder is not None else None
+    if path is None or not path.is_file():
+        return {}
+    try:
+        return json.loads(path.read_text())
+    except ValueError as err:
+        raise ValueError(f"{path} is not JSON ({err}); fix it or delete it (then the STOP line is the plain one).") from None
 
 
 def load_score_head(folder: Path) -> dict | None:
