@@ -1,0 +1,93 @@
+"""DAgger rows for Cog-GA's planner adapter (``python -m scripts.train_planner collect``).
+
+The agent (``--policy model``) or the rules baseline (``--policy rules``) drives on the train split;
+every visited step is written with the planner prompt's sections, the teacher's option
+(``info["oracle_action"]``) and the goal's geodesic after each option (``info["oracle_distances"]``),
+both privileged, which is why only ``train`` is accepted. With probability ``--beta`` the
+teacher's action is executed instead of the policy's. Resumable: finished episodes are skipped.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def collect(args) -> int:
+    """Roll the agent out on train, label every step with the teacher's option."""
+    import gymnasium as gym
+
+    import vlnce_gym  # noqa: F401
+    from agents.cog_ga.agent import CogGAAgent
+    from agents.cog_ga.planner_llm import option_of_action
+
+    if args.split != "train":
+        print(f"train_planner: the teacher's labels are privileged; collect on 'train', not {args.split!r}.",
+              file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    done = set()
+    if out.exists():
+        done = {json.loads(line)["episode_index"] for line in out.read_text().splitlines() if line.strip()}
+    env = gym.make("VLNCE-Waypoint-v0", split=args.split, resolution=args.resolution, teacher=True)
+    agent = CogGAAgent(llm="embedded" if args.policy == "model" else "scripted", planner="model",
+                       adapter=args.adapter if args.policy == "model" else None, cache=None, trace=False)
+    rng = np.random.default_rng(args.seed)
+    t0, n_steps = time.time(), 0
+    for index in range(args.start, args.start + args.episodes):
+        if index in done:
+            continue
+        obs, info = env.reset(options={"episode_index": index})
+        agent.reset(obs, info)
+        rows, agree = [], 0
+        while True:
+            step = agent.prepare(obs, info)
+            descs = step["descs"]
+            teacher = int(info["oracle_action"])
+            if not descs:
+                decision = agent.decide(step)
+                action = 0
+            else:
+                inputs = agent.planner_inputs(step)
+                if args.policy == "model":
+                    decision = agent.decide(step)
+                else:
+                    decision = agent.planner.decide(**agent.rules_args(step))
+                t_opt = option_of_action(teacher, descs)
+                action = teacher if rng.random() < args.beta else decision.action
+                agree += int(decision.action == teacher)
+                if t_opt is not None:
+                    rows.append({"episode_index": index, "t": agent._t, "instruction": inputs.instruction,
+                                 "sub_text": inputs.sub_text, "sub_raw": inputs.sub.text,
+                                 "guidance": inputs.sub.guidance(), "step": inputs.step, "steps": inputs.steps,
+                                 "is_last": inputs.sub.is_last, "here": inputs.here, "history": inputs.history,
+                                 "observations": inputs.observations, "memories": inputs.memories,
+                                 "options": inputs.options(), "teacher": t_opt,
+                                 "policy": option_of_action(decision.action, descs),
+                                 "distances": option_distances(info["oracle_distances"], descs)})
+            agent.commit(step, decision, action)
+            obs, _, terminated, truncated, info = env.step(action)
+            if terminated or truncated:
+                break
+        n_steps += len(rows)
+        with out.open("a") as f:
+            for r in rows:
+                f.write(json.dumps(r) + "\n")
+        if not args.quiet:
+            print(f"episode {index}: {len(rows)} steps, policy agreed with teacher {agree}, "
+                  f"sr {info['vln']['sr']:.0f}, {time.time() - t0:.0f} s", flush=True)
+    env.close()
+    print(json.dumps({"steps": n_steps, "seconds": round(time.time() - t0, 1), "out": str(out)}))
+    return 0
+
+
+def option_distances(distances: list, descriptions: list) -> list:
+    """The env's per-action geodesic distances (``info["oracle_distances"]``) in option order:
+    STOP first, then each described candidate's (None where the env masked it)."""
+    return [distances[0]] + [distances[d.index + 1] if d.index + 1 < len(distances) else None
+                             for d in descriptions]
