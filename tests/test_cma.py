@@ -220,7 +220,7 @@ def test_shipped_seq2seq_checkpoint_is_the_attention_free_model():
     """The headline's second learned baseline: loads under weights_only=True, small, no cross attention."""
     from baselines.cma.seq2seq import Seq2SeqExtractor
 
-    path = DEFAULT_CHECKPOINT.with_name("seq2seq.pt")
+    path = DEFAULT_CHECKPOINT.with_name("seq2seq_seed0.pt")
     assert path.is_file() and path.stat().st_size < 20e6
     policy, _ = load_policy(path)
     assert isinstance(policy.features_extractor, Seq2SeqExtractor)

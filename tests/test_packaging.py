@@ -43,7 +43,7 @@ def test_wheel_holds_the_packages_and_data_not_scripts(wheel_env) -> None:
     tops = {n.split("/")[0] for n in names if "/" in n and ".dist-info" not in n}
     assert tops == {"vlnce_gym", "agents", "baselines"}
     for data in ("vlnce_gym/waypoints/checkpoints/learned.pt", "baselines/cma/checkpoints/cma.pt",
-                 "baselines/cma/checkpoints/seq2seq.pt", "agents/cog_ga/data/rendered_colors.json"):
+                 "baselines/cma/checkpoints/seq2seq_seed0.pt", "agents/cog_ga/data/rendered_colors.json"):
         assert data in names
 
 
