@@ -220,11 +220,12 @@ def test_shipped_seq2seq_checkpoint_is_the_attention_free_model():
     """The headline's second learned baseline: loads under weights_only=True, small, no cross attention."""
     from baselines.cma.seq2seq import Seq2SeqExtractor
 
-    path = DEFAULT_CHECKPOINT.with_name("seq2seq_seed0.pt")
-    assert path.is_file() and path.stat().st_size < 20e6
-    policy, _ = load_policy(path)
-    assert isinstance(policy.features_extractor, Seq2SeqExtractor)
-    assert not any("attn" in name or "attention" in name for name, _ in policy.named_parameters())
+    for seed in range(3):  # the three seeds of the headline
+        path = DEFAULT_CHECKPOINT.with_name(f"seq2seq_seed{seed}.pt")
+        assert path.is_file() and path.stat().st_size < 20e6
+        policy, _ = load_policy(path)
+        assert isinstance(policy.features_extractor, Seq2SeqExtractor)
+        assert not any("attn" in name or "attention" in name for name, _ in policy.named_parameters())
 
 
 def test_killed_training_resumes_to_the_same_run(tmp_path, monkeypatch):
