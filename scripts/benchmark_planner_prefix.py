@@ -29,6 +29,7 @@ def main(argv: list[str] | None = None) -> int:
     import torch
 
     from agents.cog_ga.llm.embedded import make_embedded
+    from agents.cog_ga.llm.hf import shared_prefix
     from scripts.train_planner import render
 
     path = Path(args.data)
@@ -47,9 +48,8 @@ def main(argv: list[str] | None = None) -> int:
     for r in rows:
         prompt, options, _ = render(r)
         ids, positions = reusing.option_positions(prompt, options)
-        shared = next((i for i, (a, b) in enumerate(zip(last_ids, ids)) if a != b), min(len(last_ids), len(ids)))
         tokens.append(len(ids))
-        reused.append(min(shared, min(positions)))
+        reused.append(shared_prefix(last_ids, ids, min(positions)))
         scores = {}
         for name, backend in (("reuse", reusing), ("fresh", fresh)):
             t0 = time.perf_counter()

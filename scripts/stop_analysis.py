@@ -42,6 +42,8 @@ def stop_kind(option: str) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Print the two tables for one run folder."""
+    from agents.runner import load_records
+
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("run", help="an agent's run folder (episodes.jsonl + traces/)")
     args = p.parse_args(argv)
@@ -50,7 +52,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"stop_analysis: no episodes.jsonl in {run}; pass an agent's run folder, e.g. runs/x/cog-ga.",
               file=sys.stderr)
         return 2
-    records = [json.loads(line) for line in (run / "episodes.jsonl").read_text().splitlines() if line.strip()]
+    records = list(load_records(run / "episodes.jsonl").values())
     ends = collections.Counter(ending(r) for r in records)
     n = len(records)
     print(f"{run}: {n} episodes\n\n| ending | episodes | share |\n|---|---|---|")

@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from agents.cog_ga.llm.embedded import PROMPT_SETTINGS
+from agents.cog_ga.prompts import STOP_LINES
 from scripts.planner_collect import collect
 from scripts.planner_layers import lower_states, top_logits, top_scores
 
@@ -55,10 +56,10 @@ def progress_target(row: dict, order: list[int], tau: float) -> list[float] | No
     teacher = int(row["teacher"])
     if not dist or teacher == 0 or tau <= 0:
         return None
-    moves = [d for d in dist[1:] if d is not None]
-    if not moves or dist[teacher] is None or dist[teacher] > min(moves) + 1e-6:
+    best = min((d for d in dist[1:] if d is not None), default=None)
+    if best is None or dist[teacher] is None or dist[teacher] > best + 1e-6:
         return None
-    w = [0.0 if i == 0 or dist[i] is None else float(np.exp(-(dist[i] - min(moves)) / tau)) for i in range(len(dist))]
+    w = [0.0 if i == 0 or dist[i] is None else float(np.exp(-(dist[i] - best) / tau)) for i in range(len(dist))]
     w = [w[i] for i in order]
     total = sum(w)
     return [x / total for x in w]
@@ -387,7 +388,7 @@ def main(argv: list[str] | None = None) -> int:
                         "index: the next token is the option number")
     t.add_argument("--head-lr", type=float, default=2e-3, help="learning rate of the score head")
     t.add_argument("--stop-weight", type=float, default=3.0, help="loss weight of the STOP label")
-    t.add_argument("--stop-line", choices=("place", "step"), default="place",
+    t.add_argument("--stop-line", choices=STOP_LINES, default="place",
                    help="STOP's option line: 'place' (STOP: Is kitchen, the fridge 1.2 m away) or 'step' (also "
                         "which step: STOP: step 2 of 3, ...); saved in the adapter's prompt.json for the agent")
     t.add_argument("--tau", type=float, default=0.0,
@@ -417,7 +418,7 @@ def main(argv: list[str] | None = None) -> int:
     k.add_argument("--criterion", choices=("f1", "episode"), default="f1",
                    help="f1: STOP's per-step F1; episode: the share of held-out episodes whose first predicted "
                         "STOP falls where the teacher stops")
-    k.add_argument("--stop-line", choices=("place", "step"), default="place", help="as the training run's")
+    k.add_argument("--stop-line", choices=STOP_LINES, default="place", help="as the training run's")
     k.add_argument("--cache", default=None,
                    help="a training run's cache folder: read the held-out rows' states from it (pass the same "
                         "--data, --section-dropout and --shuffle as that run) instead of caching them again")

@@ -365,10 +365,11 @@ class VLNCEWaypointEnv(gym.Env):
             "invalid_actions": self.state.invalid_actions,
             "agent_pose": self.state.pose.astype(float).tolist(),
         }
-        if self.config.teacher:
-            ends = [] if self.state.done else self._candidate_ends()
-            info["oracle_action"] = self.oracle_action(ends) if not self.state.done else 0
-            info["oracle_distances"] = self.oracle_distances(ends) if not self.state.done else []
+        if self.config.teacher and self.state.done:
+            info["oracle_action"], info["oracle_distances"] = 0, []
+        elif self.config.teacher:
+            ends = self._candidate_ends()  # simulated once for both keys
+            info["oracle_action"], info["oracle_distances"] = self.oracle_action(ends), self.oracle_distances(ends)
         return info
 
     def episode_record(self) -> dict:

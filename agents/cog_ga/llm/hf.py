@@ -57,6 +57,15 @@ def load_causal_lm(path: str, gguf_file: str | None = None):
     return model, tok
 
 
+def shared_prefix(last: list[int], ids: list[int], limit: int) -> int:
+    """How many leading tokens ``ids`` shares with ``last``, at most ``limit`` (the first scored
+    position, so every scored position is computed afresh)."""
+    keep, limit = 0, min(len(last), len(ids), limit)
+    while keep < limit and last[keep] == ids[keep]:
+        keep += 1
+    return keep
+
+
 @dataclass
 class HFBackend(LLMBackend):
     """A transformers model held in memory."""
@@ -230,11 +239,7 @@ class HFBackend(LLMBackend):
         import torch
 
         cache, last = self._kv
-        keep = 0
-        if self.kv_reuse and cache is not None:
-            limit = min(len(last), min(positions))  # every scored position is computed afresh
-            while keep < limit and last[keep] == ids[keep]:
-                keep += 1
+        keep = shared_prefix(last, ids, min(positions)) if self.kv_reuse and cache is not None else 0
         if keep:
             cache.crop(keep - cache.get_seq_length())  # a negative count removes that many tokens
         out = self.model.model(input_ids=torch.tensor([ids[keep:]]), past_key_values=cache if keep else None,
