@@ -183,6 +183,7 @@ def test_train_script_writes_log_curve_checkpoint_and_resumes(tmp_path):
     policy, meta = load_policy(ckpt)
     assert meta["resolution"] == 8 and policy.features_extractor.hidden == 16
     assert load_policy(out / "last.pt")[1]["args"]["stop_weight"] == 3.0
+    assert [load_policy(out / "rounds" / f"round_{r}.pt")[1]["round"] for r in (0, 1)] == [0, 1]
     assert main(common + ["--betas", "1,0", "--episodes", "1,2,3"]) == 2
     assert main(common + ["--betas", "1", "--episodes", "1", "--val-split", "test"]) == 2
 

@@ -226,6 +226,7 @@ def main(argv: list[str] | None = None) -> int:
                 "samples": len(buffer), "val_sr": val["sr"], "val_split": args.val_split,
                 "val_episodes": val_idx, "wall_s": row["wall_s"], "args": vars(args)}
         save_policy(policy, out / "last.pt", meta)
+        save_policy(policy, out / "rounds" / f"round_{r}.pt", meta)  # the curve, re-measurable later
         if val["sr"] >= best:
             best = val["sr"]
             save_policy(policy, checkpoint, meta)
