@@ -229,6 +229,19 @@ def test_shipped_seq2seq_checkpoint_is_the_attention_free_model():
         assert not any("attn" in name or "attention" in name for name, _ in policy.named_parameters())
 
 
+def test_shipped_capacity_checkpoint_is_the_best_validated_round_of_its_run():
+    """cma_cap_seed0.pt: the capacity run's best round by val SR, with its provenance in the file."""
+    from baselines.cma.seq2seq import Seq2SeqExtractor
+
+    path = DEFAULT_CHECKPOINT.with_name("cma_cap_seed0.pt")
+    assert path.is_file() and path.stat().st_size < 20e6
+    policy, meta = load_policy(path)
+    assert not isinstance(policy.features_extractor, Seq2SeqExtractor)
+    assert (meta["seed"], meta["round"], meta["env_steps"]) == (0, 4, 11688)
+    assert meta["val_split"] == "val_unseen" and meta["val_episodes"] == list(range(200, 250))
+    assert meta["val_sr"] == 0.28 and meta["resolution"] == 32
+
+
 def test_killed_training_resumes_to_the_same_run(tmp_path, monkeypatch):
     """A run killed in round 1 and resumed logs the same rounds and weights as one never killed."""
     import baselines.cma.bc as bc
