@@ -21,7 +21,6 @@
 from __future__ import annotations
 
 import time
-import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -55,6 +54,21 @@ def load_causal_lm(path: str, gguf_file: str | None = None):
     if tok.pad_token is None:
         tok.pad_token = tok.eos_token
     return model, tok
+
+
+def cache_kwargs(model, cache) -> dict:
+    """The forward keyword for a KV cache: ``cache`` in newer transformers, ``past_key_values``
+    before (the old name is deprecated there and goes in 5.40)."""
+    import inspect
+
+    forward = getattr(model, "model", model).forward
+    return {"cache" if "cache" in inspect.signature(forward).parameters else "past_key_values": cache}
+
+
+def output_cache(out):
+    """The KV cache of a forward's output, under either name."""
+    cache = getattr(out, "cache", None)
+    return cache if cache is not None else getattr(out, "past_key_values", None)
 
 
 def shared_prefix(last: list[int], ids: list[int], limit: int) -> int:
@@ -160,12 +174,11 @@ class HFBackend(LLMBackend):
         for i, o in enumerate(opts):
             ids[i, :len(o)] = torch.tensor(o)
             mask[i, p_ids.shape[1]:p_ids.shape[1] + len(o)] = 1
-        with torch.inference_mode(), warnings.catch_warnings():
-            warnings.simplefilter("ignore", FutureWarning)  # 'past_key_values' renamed in newer releases
+        with torch.inference_mode():
             first = self.model(input_ids=p_ids, use_cache=True)
-            cache = first.past_key_values
+            cache = output_cache(first)
             cache.batch_repeat_interleave(len(opts))
-            out = self.model(input_ids=ids, attention_mask=mask, past_key_values=cache, use_cache=False)
+            out = self.model(input_ids=ids, attention_mask=mask, use_cache=False, **cache_kwargs(self.model, cache))
         head = torch.log_softmax(first.logits[0, -1].float(), dim=-1)  # predicts each option's 1st token
         rest = torch.log_softmax(out.logits[:, :-1].float(), dim=-1)
         scores = []
@@ -242,9 +255,9 @@ class HFBackend(LLMBackend):
         keep = shared_prefix(last, ids, min(positions)) if self.kv_reuse and cache is not None else 0
         if keep:
             cache.crop(keep - cache.get_seq_length())  # a negative count removes that many tokens
-        out = self.model.model(input_ids=torch.tensor([ids[keep:]]), past_key_values=cache if keep else None,
-                               use_cache=self.kv_reuse)
-        self._kv = (out.past_key_values, list(ids)) if self.kv_reuse else (None, ())
+        out = self.model.model(input_ids=torch.tensor([ids[keep:]]), use_cache=self.kv_reuse,
+                               **cache_kwargs(self.model, cache if keep else None))
+        self._kv = (output_cache(out), list(ids)) if self.kv_reuse else (None, ())
         return out.last_hidden_state[0, [p - keep for p in positions]].float()
 
     def option_index_scores(self, prompt: str, options: list[str]) -> tuple[list[float], int]:
