@@ -56,13 +56,18 @@ def load_causal_lm(path: str, gguf_file: str | None = None):
     return model, tok
 
 
-def cache_kwargs(model, cache) -> dict:
-    """The forward keyword for a KV cache: ``cache`` in newer transformers, ``past_key_values``
-    before (the old name is deprecated there and goes in 5.40)."""
+@lru_cache(maxsize=None)
+def _cache_keyword(module_type: type) -> str:
+    """``cache`` in newer transformers, ``past_key_values`` before (deprecated there, gone in 5.40);
+    read once per model class, not on every call."""
     import inspect
 
-    forward = getattr(model, "model", model).forward
-    return {"cache" if "cache" in inspect.signature(forward).parameters else "past_key_values": cache}
+    return "cache" if "cache" in inspect.signature(module_type.forward).parameters else "past_key_values"
+
+
+def cache_kwargs(model, cache) -> dict:
+    """The forward keyword argument carrying a KV cache, as the installed transformers names it."""
+    return {_cache_keyword(type(getattr(model, "model", model))): cache}
 
 
 def output_cache(out):
