@@ -27,10 +27,11 @@ dataset: setup
 compare: setup
 	$(PY) -m scripts.compare --agents random,forward,oracle,cma,cog-ga --llm embedded --split val_unseen --episodes 20 --workers 2 --resolution 64 --out runs/compare
 
-# The headline: every agent on the whole test split (v2), run once after choices are frozen; resumable.
+# The headline: every agent on the whole test split of the benchmark (v3), run once after choices are frozen; resumable.
+# The v2 headline (docs/results_test_v2.md) is the same line with --split test@v2 --out runs/headline_test_v2.
 headline: setup
 	OMP_NUM_THREADS=1 $(PY) -m scripts.compare --agents random,forward,oracle,cma,cma-cap-seed0=cma,seq2seq-seed0=cma,seq2seq-seed1=cma,seq2seq-seed2=cma,cog-ga-rules,cog-ga --llm embedded \
-	    --agent-kwargs '{"cma-cap-seed0": {"checkpoint": "baselines/cma/checkpoints/cma_cap_seed0.pt"}, "seq2seq-seed0": {"checkpoint": "baselines/cma/checkpoints/seq2seq_seed0.pt"}, "seq2seq-seed1": {"checkpoint": "baselines/cma/checkpoints/seq2seq_seed1.pt"}, "seq2seq-seed2": {"checkpoint": "baselines/cma/checkpoints/seq2seq_seed2.pt"}}' --split test --episodes 360 --workers 2 --resolution 64 --episode-timeout 900 --report-episodes 10 --quiet --out runs/headline_test
+	    --agent-kwargs '{"cma-cap-seed0": {"checkpoint": "baselines/cma/checkpoints/cma_cap_seed0.pt"}, "seq2seq-seed0": {"checkpoint": "baselines/cma/checkpoints/seq2seq_seed0.pt"}, "seq2seq-seed1": {"checkpoint": "baselines/cma/checkpoints/seq2seq_seed1.pt"}, "seq2seq-seed2": {"checkpoint": "baselines/cma/checkpoints/seq2seq_seed2.pt"}}' --split test@v3 --episodes 360 --workers 2 --resolution 64 --episode-timeout 900 --report-episodes 10 --quiet --out runs/headline_test
 	$(PY) -m agents.report runs/headline_test --episodes 0 --no-strips --markdown docs/results_test.md --curve "CMA WordPiece seed 0=docs/cma_capacity_wp_seed0_log.csv" --curve "CMA v1 words seed 0=docs/cma_capacity_seed0_log.csv" --curve-episodes 50
 
 waypoints: setup

@@ -1,11 +1,12 @@
-"""Write the frozen v2 evaluation split files and MANIFEST.json (see vlnce_gym.episodes.benchmark).
+"""Write a generator version's frozen evaluation split files and MANIFEST.json (see vlnce_gym.episodes.benchmark).
 
-    nice -n 10 python -m scripts.freeze_benchmark --v1-hashes v1_hashes.json   (~10 min)
-    nice -n 10 python -m scripts.freeze_benchmark --version 3    (data/procedural-v3/, ~3 min)
+    nice -n 10 python -m scripts.freeze_benchmark --version 3    (the benchmark, data/procedural-v3/, ~3 min)
+    nice -n 10 python -m scripts.freeze_benchmark --version 2 --v1-hashes v1_hashes.json   (~10 min)
 
 Run it only when a new generator version is released: the manifest is what the benchmark test
-compares regenerated houses and episodes with. ``--version 3`` writes generator v3's split files
-and a manifest of their checksums and v3 episode hashes only (v2's files and v1 hashes untouched).
+compares regenerated houses and episodes with. Version 2's manifest also holds the house hashes
+and version 1's episode hashes; any other version's holds its own file checksums and episode
+hashes only.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ def main(argv: list[str] | None = None) -> int:
     """Write the files and the manifest; exit code 0."""
     from vlnce_gym.episodes.benchmark import (
         FROZEN_VERSION,
+        HASHES_VERSION,
         SHIPPED_SPLITS,
         SHIPPED_VERSIONS,
         episode_hash,
@@ -52,14 +54,14 @@ def main(argv: list[str] | None = None) -> int:
                    help="JSON of v1 episode and house hashes computed by the v1 release's code "
                         "(kept as they are); without it v1 hashes come from this code")
     p.add_argument("--version", type=int, default=FROZEN_VERSION, choices=SHIPPED_VERSIONS,
-                   help="generator version whose splits to write (2: the benchmark, with v1 hashes)")
+                   help="generator version whose splits to write (3: the benchmark; 2: with house and v1 hashes)")
     args = p.parse_args(argv)
     version = args.version
     manifest_path = shipped_dir(version) / "MANIFEST.json"
     manifest: dict = {"generator_version": version, "hash": "sha256[:16] of key-sorted JSON, "
                       "floats rounded to 4 decimals", "files": {}, "episodes": {}, "houses": {}}
     t0 = time.time()
-    if args.v1_hashes and version == FROZEN_VERSION:
+    if args.v1_hashes and version == HASHES_VERSION:
         reference = json.loads(Path(args.v1_hashes).read_text())
         manifest["houses"] = reference.pop("houses")
         manifest["episodes"].update(reference)
@@ -75,13 +77,13 @@ def main(argv: list[str] | None = None) -> int:
             manifest["files"][path.name] = {"sha256": file_sha256(path), "split": split,
                                             "episodes": len(episodes)}
         print(f"{split}@v{version}: {n} episodes ({time.time() - t0:.0f} s)", flush=True)
-    if not args.v1_hashes and version == FROZEN_VERSION:
+    if not args.v1_hashes and version == HASHES_VERSION:
         for split in SPLITS:
             src = EpisodeSource(split, version=1)
             manifest["episodes"][f"{split}@v1"] = [episode_hash(src[i]) for i in range(60)]
         seeds = sorted({s for spec in SPLITS.values() for s in spec.house_seeds})
         manifest["houses"] = {str(s): house_hash(generate_house(s)) for s in seeds}
-    if version != FROZEN_VERSION:
+    if version != HASHES_VERSION:
         del manifest["houses"]  # the houses are every version's: v2's manifest hashes them
     manifest_path.write_text(json.dumps(manifest, indent=0) + "\n")
     print(f"wrote {manifest_path} and {len(manifest['files'])} split files in {time.time() - t0:.0f} s")

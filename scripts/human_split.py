@@ -31,6 +31,7 @@ import numpy as np
 HUMAN_DIR = Path(__file__).resolve().parents[1] / "vlnce_gym" / "data" / "human"
 NEAR_PATH = 1.5  # metres: furniture this close to the path goes on the sheet
 CORNER_DEG = 30.0  # a heading change over this many degrees inside a room is a turn
+SOURCE_VERSION = 2  # the shipped files hold v2 episodes and v2 twins (v2 was the benchmark when they were built)
 
 
 def _turn_word(deg: float) -> str:
@@ -162,7 +163,7 @@ def write_sheets(split: str, indices: list[int], out: Path, png: bool = True) ->
     from vlnce_gym.episodes.splits import EpisodeSource
     from vlnce_gym.sensors.topdown import draw_topdown
 
-    source = EpisodeSource(split)
+    source = EpisodeSource(f"{split}@v{SOURCE_VERSION}")
     out.mkdir(parents=True, exist_ok=True)
     for i in indices:
         ep = source[i]
@@ -201,7 +202,7 @@ def build(out: Path = HUMAN_DIR) -> dict[str, str]:
     rows = load_instructions()
     sums: dict[str, str] = {}
     for split in sorted({r["split"] for r in rows}):
-        source = EpisodeSource(split)
+        source = EpisodeSource(f"{split}@v{SOURCE_VERSION}")
         human, generated = [], []
         for r in (r for r in rows if r["split"] == split):
             ep = source[int(r["episode_index"])]

@@ -1,4 +1,7 @@
-"""Tests of the frozen benchmark (vlnce_gym.episodes.benchmark): shipped files, checksums, hashes."""
+"""Tests of generator v2's shipped files (data/procedural-v2/): checksums, house and v1/v2 hashes.
+
+The benchmark itself (v3, what bare split names mean) is tested in test_benchmark_v3.py.
+"""
 
 from __future__ import annotations
 
@@ -13,19 +16,19 @@ from vlnce_gym.scene.house import generate_house
 
 @pytest.fixture(scope="module")
 def manifest() -> dict:
-    """The shipped manifest."""
-    return benchmark.load_manifest()
+    """The v2 manifest (it also holds the house hashes and v1's episode hashes)."""
+    return benchmark.load_manifest(benchmark.HASHES_VERSION)
 
 
 def test_shipped_files_match_their_checksums(manifest) -> None:
-    """Each shipped split file has the manifest's SHA-256, episode count and episode hashes."""
-    assert manifest["generator_version"] == benchmark.FROZEN_VERSION == 2
+    """Each shipped v2 split file has the manifest's SHA-256, episode count and episode hashes."""
+    assert manifest["generator_version"] == benchmark.HASHES_VERSION == 2
     assert sorted(f["split"] for f in manifest["files"].values()) == sorted(benchmark.SHIPPED_SPLITS)
     for split in benchmark.SHIPPED_SPLITS:
-        path = benchmark.frozen_split_path(split)
-        assert path.stat().st_size < 2_000_000
-        episodes = benchmark.verify_frozen_split(split)
-        assert len(episodes) == manifest["files"][path.name]["episodes"] == len(EpisodeSource(split))
+        path = benchmark.frozen_split_path(split, 2)
+        assert path.parent.name == "procedural-v2" and path.stat().st_size < 2_000_000
+        episodes = benchmark.verify_frozen_split(split, 2)
+        assert len(episodes) == manifest["files"][path.name]["episodes"] == len(EpisodeSource(f"{split}@v2"))
         assert [benchmark.episode_hash(e) for e in episodes] == manifest["episodes"][f"{split}@v2"]
         assert all(e.scene_id.startswith("procedural-v2/house_") for e in episodes)
 
@@ -52,7 +55,7 @@ def test_changed_file_is_refused(tmp_path, monkeypatch) -> None:
     copy = tmp_path / "val_unseen.json.gz"
     shutil.copy(benchmark.frozen_split_path("val_unseen"), copy)
     copy.write_bytes(copy.read_bytes()[:-8] + b"\0" * 8)
-    monkeypatch.setattr(benchmark, "frozen_split_path", lambda split: copy)
+    monkeypatch.setattr(benchmark, "frozen_split_path", lambda split, version: copy)
     with pytest.raises(ValueError, match="frozen file was changed"):
         benchmark.verify_frozen_split("val_unseen")
 

@@ -12,7 +12,7 @@ import torch
 import vlnce_gym  # noqa: F401
 from baselines.cma.agent import CMAAgent
 from baselines.cma.bc import KEYS, Buffer, act, rollout, to_tensors, train_epochs
-from baselines.cma.checkpoint import DEFAULT_CHECKPOINT, build_policy, load_policy, save_policy
+from baselines.cma.checkpoint import DEFAULT_CHECKPOINT, build_policy, load_policy, safe_load, save_policy
 from baselines.cma.obs import CMAObservation, History, policy_space, preprocess
 from baselines.cma.policy import MASKED_LOGIT
 
@@ -186,6 +186,11 @@ def test_train_script_writes_log_curve_checkpoint_and_resumes(tmp_path):
     assert [load_policy(out / "rounds" / f"round_{r}.pt")[1]["round"] for r in (0, 1)] == [0, 1]
     assert main(common + ["--betas", "1,0", "--episodes", "1,2,3"]) == 2
     assert main(common + ["--betas", "1", "--episodes", "1", "--val-split", "test"]) == 2
+    assert main(common + ["--betas", "1", "--episodes", "1", "--val-split", "test@v2"]) == 2
+    assert main(common + ["--betas", "1", "--episodes", "1", "--train-split", "val_unseen"]) == 2
+    # the run's text version is pinned: resuming with another generator version is refused
+    assert safe_load(out / "state.pt")["splits"] == ["train@v3", "val_unseen@v3"]
+    assert main(common + ["--betas", "1,0,0", "--episodes", "1", "--resume", "--train-split", "train@v2"]) == 2
 
 
 class _Evil:

@@ -61,7 +61,7 @@ def test_dataset_path_loads_the_same_file(files) -> None:
 def test_routes_equal_the_source_split(source: str, files) -> None:
     """Each episode names its source split's episode i; every third and each house's first (~0.1 s each to
     generate) has that episode's start, goal, reference path and, for the twin, its text."""
-    split = EpisodeSource(source)
+    split = EpisodeSource(f"{source}@v2")  # the files hold v2 episodes (v2 was the benchmark then)
     human, generated = files[f"{source}_human"], files[f"{source}_human_generated"]
     assert len(human) == len(generated) >= 150
     houses = set()

@@ -43,18 +43,17 @@ def episodes(source) -> list:
 
 
 def test_split_tag_scene_ids_and_default(source, episodes, houses) -> None:
-    """'@v3' picks v3 and 'procedural-v3/' ids; a bare split name stays v2."""
-    assert parse_split("val_unseen@v3") == ("val_unseen", 3)
-    assert parse_split("val_unseen") == ("val_unseen", 2)
+    """'@v3' picks v3 and 'procedural-v3/' ids, and so does a bare split name (v3 is the benchmark)."""
+    assert parse_split("val_unseen@v3") == ("val_unseen", 3) == parse_split("val_unseen")
     assert episodes[0].scene_id == "procedural-v3/house_10000"
     assert source.house_of(episodes[0]).seed == 10_000
-    assert type(make_writer(generate_house(1), np.random.default_rng(0))) is InstructionWriterV2
-    assert type(make_writer(generate_house(1), np.random.default_rng(0), 3)) is InstructionWriterV3
+    assert type(make_writer(generate_house(1), np.random.default_rng(0))) is InstructionWriterV3
+    assert type(make_writer(generate_house(1), np.random.default_rng(0), 2)) is InstructionWriterV2
 
 
 def test_same_routes_as_v2_other_words(episodes, houses) -> None:
     """Episode i of v2 and v3 has the same route; the text differs."""
-    v2 = EpisodeSource("val_unseen", houses=houses)
+    v2 = EpisodeSource("val_unseen@v2", houses=houses)
     for i in (0, 1, 7, 22, 39):
         a, b = v2[i], episodes[i]
         assert (a.start_position, a.start_rotation, a.goals, a.reference_path, a.info["rooms"]) == \

@@ -126,6 +126,21 @@ def test_resuming_with_other_settings_or_weights_is_refused(tmp_path) -> None:
     assert len((tmp_path / "b" / "episodes.jsonl").read_text().splitlines()) == 1
 
 
+def test_folder_run_on_an_older_generator_version_is_refused(tmp_path) -> None:
+    """Records made when the bare split name meant v2 (same settings, other episodes) are refused
+    in one sentence that names the fix; naming the version resumes them."""
+    evaluate("forward", tmp_path / "a", split="val_unseen@v2", episodes=1, env_kwargs=FAST, progress=False)
+    run = json.loads((tmp_path / "a" / "run.json").read_text())
+    run["split"] = run["env_kwargs"]["split"] = "val_unseen"  # as a run before the switch recorded it
+    (tmp_path / "a" / "run.json").write_text(json.dumps(run))
+    with pytest.raises(ValueError, match=r"episode 0 as procedural-v2/house_10000 .*\(procedural-v3/house_10000\)"):
+        evaluate("forward", tmp_path / "a", split="val_unseen", episodes=2, env_kwargs=FAST, progress=False)
+    assert len(load_records(tmp_path / "a" / "episodes.jsonl")) == 1
+    evaluate("forward", tmp_path / "b", split="val_unseen@v2", episodes=1, env_kwargs=FAST, progress=False)
+    evaluate("forward", tmp_path / "b", split="val_unseen@v2", episodes=2, env_kwargs=FAST, progress=False)
+    assert sorted(load_records(tmp_path / "b" / "episodes.jsonl")) == [0, 1]
+
+
 def test_killed_run_resumes_without_loss_or_duplicates(tmp_path) -> None:
     """SIGKILL a vlnce-eval run after a few episodes; the rerun completes every index once."""
     out, n = tmp_path / "run", 8

@@ -136,7 +136,7 @@ def test_sample_episode_direct_and_seeded() -> None:
     c = sample_episode(house, np.random.default_rng(6), 77)
     assert a.to_dict() == b.to_dict()
     assert a.to_dict() != c.to_dict()
-    assert a.episode_id == 77 and a.trajectory_id == 77 and a.scene_id == "procedural-v2/house_10005"
+    assert a.episode_id == 77 and a.trajectory_id == 77 and a.scene_id == "procedural-v3/house_10005"
     v1 = sample_episode(house, np.random.default_rng(5), 77, version=1)
     assert v1.scene_id == "procedural/house_10005"
     assert v1.reference_path == a.reference_path and v1.instruction_text != a.instruction_text

@@ -130,17 +130,19 @@ def test_house_cache_evicts_least_recent() -> None:
 
 
 def test_split_names_carry_the_generator_version() -> None:
-    """'val_unseen@v1' is version 1, a bare name the current one (2); unknown versions are refused."""
+    """'val_unseen@v1' is version 1, a bare name the current one (3, the benchmark); unknown versions are refused."""
     from vlnce_gym.episodes.splits import parse_split
 
     assert parse_split("val_unseen@v1") == ("val_unseen", 1)
-    assert parse_split("val_unseen") == ("val_unseen", 2) == parse_split("val_unseen@v2")
+    assert parse_split("val_unseen") == ("val_unseen", 3) == parse_split("val_unseen@v3")
+    assert parse_split("val_unseen@v2") == ("val_unseen", 2)
     assert get_split("test@v1") is SPLITS["test"]
     for bad in ("val_unseen@v4", "val_unseen@latest"):
         with pytest.raises(ValueError, match="val_unseen@v1"):
             EpisodeSource(bad)
     assert EpisodeSource("val_unseen@v1")[0].scene_id == "procedural/house_10000"
-    assert EpisodeSource("val_unseen")[0].scene_id == "procedural-v2/house_10000"
+    assert EpisodeSource("val_unseen")[0].scene_id == "procedural-v3/house_10000"
+    assert EpisodeSource("val_unseen@v2")[0].scene_id == "procedural-v2/house_10000"
 
 
 def test_scene_ids_of_every_version_find_the_same_house() -> None:

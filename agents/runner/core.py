@@ -20,7 +20,7 @@ from tqdm import tqdm
 from agents.base import resolve_agent_class, weights_fingerprint
 from agents.runner.backends import WorkerStartupError, make_backend
 from agents.runner.episode import TIMING_KEYS
-from agents.runner.records import RecordFile, write_json_atomic, write_trace
+from agents.runner.records import RecordFile, load_records, write_json_atomic, write_trace
 from agents.runner.worker import WorkerSpec
 from vlnce_gym.metrics import METRIC_KEYS, summarize
 
@@ -69,16 +69,33 @@ def check_same_run(out: Path, settings: dict) -> None:
                          "would mix the two in one result. Use another --out, or delete the folder to start over.")
 
 
-def check_env(env_kwargs: dict, episodes: int) -> int:
-    """Build the env once without rendering (split, keys, values, episode file); its episode count."""
+def check_env(env_kwargs: dict, episodes: int, records: dict[int, dict] | None = None,
+              out: Path | None = None) -> int:
+    """Build the env once without rendering (split, keys, values, episode file); its episode count.
+
+    With the ``records`` of a run folder, the first few recorded episodes must still be the
+    split's (same scene id and instruction): a bare split name means the benchmark's current
+    generator version, so a folder run on an older version is refused rather than mixed.
+    """
     from vlnce_gym.env import VLNCEWaypointEnv
 
     env = VLNCEWaypointEnv(**{**env_kwargs, "render": False})
-    n = len(env.episodes)
-    env.close()
-    if episodes > n:
+    try:
+        n = len(env.episodes)
         where = env_kwargs.get("dataset_path") or f"split {env_kwargs.get('split')!r}"
-        raise ValueError(f"--episodes {episodes} is more than the {n} episodes of {where}.")
+        if episodes > n:
+            raise ValueError(f"--episodes {episodes} is more than the {n} episodes of {where}.")
+        for i in sorted(i for i, r in (records or {}).items() if "scene_id" in r and i < n)[:3]:
+            episode, record = env.episodes[i], records[i]
+            if record["scene_id"] != episode.scene_id or \
+                    record.get("instruction", episode.instruction_text) != episode.instruction_text:
+                raise ValueError(
+                    f"{out} holds episode {i} as {record['scene_id']} with another instruction than "
+                    f"{where} gives now ({episode.scene_id}): the generator version or the episode "
+                    "file changed since. Name the version the folder was run on (e.g. --split "
+                    "test@v2), use another --out, or delete the folder to start over.")
+    finally:
+        env.close()
     return n
 
 
@@ -124,7 +141,8 @@ def evaluate(agent_spec: str, out_dir: str | Path, split: str = "val_unseen", ep
     env_kwargs = dict(env_kwargs or {}, split=split)
     agent_kwargs = dict(agent_kwargs or {})
     cls = check_agent(agent_spec, agent_kwargs)
-    check_env(env_kwargs, episodes)
+    out = Path(out_dir)
+    check_env(env_kwargs, episodes, load_records(out / "episodes.jsonl") if out.is_dir() else None, out)
     spec = WorkerSpec(env_kwargs, agent_spec, agent_kwargs, seed)
     name = name or agent_spec
     if ray:
@@ -133,7 +151,6 @@ def evaluate(agent_spec: str, out_dir: str | Path, split: str = "val_unseen", ep
     else:
         backend = make_backend("serial" if workers <= 1 else "processes", spec=spec, workers=workers,
                                episode_timeout=episode_timeout)
-    out = Path(out_dir)
     settings = {"agent": agent_spec, "name": name, "agent_kwargs": agent_kwargs, "split": split,
                 "env_kwargs": env_kwargs, "seed": seed, "weights": weights_fingerprint(cls, agent_kwargs)}
     with RecordFile(out) as log:

@@ -46,6 +46,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                    help="cma: cross-modal attention; seq2seq: instruction GRU + view CNN, no attention")
     p.add_argument("--embedding-init", default="random", choices=("minilm", "random"),
                    help="initial WordPiece embedding rows: MiniLM's word embeddings by PCA, or N(0, 0.1)")
+    p.add_argument("--train-split", default="train",
+                   help="split the rollouts come from ('train' is the benchmark's version; 'train@v2' pins one)")
     p.add_argument("--val-split", default="val_unseen")
     p.add_argument("--val-start", type=int, default=200,
                    help="first validation episode (200+ keeps clear of the first 100 that are reported)")
@@ -100,7 +102,7 @@ def _ppo_finetune(policy, args, log) -> None:
     from baselines.cma.policy import CMAPolicy
 
     cfg = policy_config(policy)
-    env = CMAObservation(_make_env("train", args.resolution), size=cfg["size"])
+    env = CMAObservation(_make_env(args.train_split, args.resolution), size=cfg["size"])
     from baselines.cma.checkpoint import _extractors
 
     kwargs = {"features_extractor_class": _extractors()[cfg["model"]],
@@ -116,11 +118,16 @@ def _ppo_finetune(policy, args, log) -> None:
 def main(argv: list[str] | None = None) -> int:
     """Run (or resume) the training; exit code 0 on success, 2 on bad input."""
     args = parse_args(argv)
+    from vlnce_gym.episodes.splits import parse_split
+
     betas = [float(b) for b in args.betas.split(",") if b.strip()]
     try:
         episodes = _per_round(args.episodes, len(betas), int)
         epochs = _per_round(args.epochs, len(betas), int)
-        if args.val_split == "test":
+        if parse_split(args.train_split)[0] != "train":
+            raise ValueError(f"--train-split {args.train_split!r} is refused: rollouts come from the "
+                             "train split only (e.g. 'train' or 'train@v2')")
+        if parse_split(args.val_split)[0] == "test":
             raise ValueError("--val-split test is refused: choices (the best checkpoint) are made on "
                              "train/val splits only; use val_unseen or val_seen")
     except ValueError as err:
@@ -150,9 +157,17 @@ def main(argv: list[str] | None = None) -> int:
     optimizer = torch.optim.Adam(policy.parameters(), lr=args.lr)
     buffer, rows, start_round, wall0, best = Buffer(), [], 0, 0.0, -1.0
     state_path = out / "state.pt"
+    # the generator version is explicit, so a resumed run keeps its text when the default changes
+    splits = ["{}@v{}".format(*parse_split(args.train_split)), "{}@v{}".format(*parse_split(args.val_split))]
     checkpoint = Path(args.checkpoint) if args.checkpoint else out / "best.pt"
     if args.resume and state_path.is_file():
         state = safe_load(state_path)  # weights_only=True: plain tensors and numbers, no pickled code
+        if state.get("splits", splits) != splits:
+            log_file.close()
+            print(f"vlnce-train-cma: {out} was trained on {state['splits']} but this command names "
+                  f"{splits}; pass the same --train-split / --val-split to resume, or a new --out.",
+                  file=sys.stderr)
+            return 2
         policy.load_state_dict(state["policy"])
         optimizer.load_state_dict(state["optimizer"])
         rng.bit_generator.state = state["rng"]
@@ -170,7 +185,7 @@ def main(argv: list[str] | None = None) -> int:
         with open(out / "log.csv", "w", newline="") as f:
             csv.DictWriter(f, CSV_FIELDS).writeheader()
     t0 = time.perf_counter() - wall0
-    env = _make_env("train", args.resolution)
+    env = _make_env(args.train_split, args.resolution)
     val_env = _make_env(args.val_split, args.resolution)
     n_train = len(env.unwrapped.episodes)
     spec = getattr(env.unwrapped.episodes, "spec", None)
@@ -183,7 +198,7 @@ def main(argv: list[str] | None = None) -> int:
         from baselines.cma.checkpoint import policy_config
         from baselines.cma.parallel import RolloutPool
 
-        pool = RolloutPool(args.workers, ("train", args.val_split), args.resolution, policy_config(policy))
+        pool = RolloutPool(args.workers, (args.train_split, args.val_split), args.resolution, policy_config(policy))
     last = len(betas) - 1 if args.until_round is None else min(len(betas) - 1, args.until_round)
     for r in range(start_round, last + 1):
         shard = Buffer()
@@ -193,7 +208,7 @@ def main(argv: list[str] | None = None) -> int:
             roll = rollout(env, policy, idx, betas[r], args.resolution, rng, shard, not args.quiet,
                            desc=f"round {r} rollouts (beta {betas[r]})")
         else:
-            roll, arrays = pool.rollout("train", policy, idx, betas[r], args.resolution,
+            roll, arrays = pool.rollout(args.train_split, policy, idx, betas[r], args.resolution,
                                         args.seed * 100_003 + r)
             shard.extend(arrays)
         t_fit = time.perf_counter()
@@ -233,7 +248,7 @@ def main(argv: list[str] | None = None) -> int:
         tmp = state_path.with_suffix(".tmp")
         torch.save({"policy": policy.state_dict(), "optimizer": optimizer.state_dict(),
                     "rng": rng.bit_generator.state, "torch_rng": torch.get_rng_state(), "round": r,
-                    "wall_s": row["wall_s"], "best": best}, tmp)
+                    "wall_s": row["wall_s"], "best": best, "splits": splits}, tmp)
         tmp.replace(state_path)  # atomic: a kill mid-save leaves the previous round's state
         log(" ".join(f"{k}={v}" for k, v in row.items()))
     if pool is not None:

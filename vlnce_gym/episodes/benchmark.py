@@ -1,15 +1,16 @@
-"""The frozen benchmark: shipped v2 split files, their checksums, and episode / house hashes.
+"""The frozen benchmark: shipped split files, their checksums, and episode / house hashes.
 
-``data/procedural-v2/`` holds the evaluation splits of generator version 2 as R2R-VLNCE json.gz
-files (floats rounded to 0.1 mm) with ``MANIFEST.json``: each file's SHA-256, and a short hash
-of every episode of every split (train included) and of every house, for versions 1 and 2.
-A test regenerates a few houses and episodes and compares them with these hashes, so a change
-to the scene or instruction generator cannot silently change the benchmark.
-``data/procedural-v3/`` ships generator version 3's evaluation splits the same way, with their
-own manifest (v3 file checksums and v3 episode hashes); v2 stays the benchmark.
+The benchmark is generator version 3 (:data:`FROZEN_VERSION`, what a bare split name means).
+``data/procedural-v3/`` holds its evaluation splits as R2R-VLNCE json.gz files (floats rounded to
+0.1 mm) with ``MANIFEST.json``: each file's SHA-256 and a short hash of every episode of every
+split (train included). ``data/procedural-v2/`` holds version 2's files the same way; its
+manifest (:data:`HASHES_VERSION`) also keeps the hashes of every house (the same under every
+version) and of version 1's episodes. Tests regenerate a few houses and episodes and compare them
+with these hashes, so a change to the scene or instruction generator cannot silently change the
+benchmark.
 
-    python -m scripts.freeze_benchmark      # rewrites the files and the manifest (a new version!)
-    python -m scripts.freeze_benchmark --version 3
+    python -m scripts.freeze_benchmark --version 3   # rewrites v3's files and manifest (a new version!)
+    python -m scripts.freeze_benchmark --version 2 --v1-hashes v1_hashes.json
 """
 
 from __future__ import annotations
@@ -22,7 +23,8 @@ from vlnce_gym.episodes.schema import Episode, read_episodes
 from vlnce_gym.scene.house import House
 
 DATA_DIR = Path(__file__).parent / "data"
-FROZEN_VERSION = 2
+FROZEN_VERSION = 3  # the benchmark: bare split names (== language.CURRENT_VERSION)
+HASHES_VERSION = 2  # its manifest also holds the house hashes and v1's episode hashes
 SHIPPED_VERSIONS = (2, 3)  # generator versions whose evaluation splits ship as files
 FROZEN_DIR = DATA_DIR / f"procedural-v{FROZEN_VERSION}"
 MANIFEST = FROZEN_DIR / "MANIFEST.json"
@@ -106,7 +108,7 @@ def verify_frozen_split(split: str, version: int = FROZEN_VERSION) -> list[Episo
     Raises:
         ValueError: The file's checksum differs from the manifest's (the file was changed).
     """
-    path = frozen_split_path(split) if version == FROZEN_VERSION else frozen_split_path(split, version)
+    path = frozen_split_path(split, version)
     expected = load_manifest(version)["files"][path.name]["sha256"]
     got = file_sha256(path)
     if got != expected:

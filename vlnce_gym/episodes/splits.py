@@ -5,8 +5,9 @@ any prefix of a split covers many houses) and is generated from the seeded tuple
 (split salt, house seed, i // H): the same split and index always give the same episode.
 
 A split name may carry the instruction generator version, ``"val_unseen@v1"`` or
-``"val_unseen@v3"``; a bare name (``"val_unseen"``) means the current version (2). Versions share houses and routes and differ in
-instructions and in the version written into scene ids (``procedural-v2/house_N``).
+``"val_unseen@v2"``; a bare name (``"val_unseen"``) means the current version, the benchmark (3).
+Versions share houses and routes and differ in instructions and in the version written into scene
+ids (``procedural-v3/house_N``).
 """
 
 from __future__ import annotations

@@ -3,7 +3,8 @@
 Version 1 is :mod:`vlnce_gym.episodes.instructions` (templates); version 2 is this package's
 writer.py; version 3 is writer_v3.py (v2's clauses and sentence shapes with larger word lists and
 occasional typos). All write from the same arguments, so a split's routes do not depend on the
-version. Version 2 stays the default (its evaluation splits are the frozen benchmark).
+version. Version 3 is the default and the benchmark (a bare split name means v3); v1 and v2 stay
+reachable as ``split@v1`` / ``split@v2`` and their shipped files and hashes stay checked.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import numpy as np
 from vlnce_gym.scene.house import House
 
 GENERATOR_VERSIONS = (1, 2, 3)
-CURRENT_VERSION = 2
+CURRENT_VERSION = 3
 
 
 def make_writer(house: House, rng: np.random.Generator, version: int = CURRENT_VERSION):
