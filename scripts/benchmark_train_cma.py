@@ -6,8 +6,8 @@ What ``vlnce-train-cma`` does in a round, timed on the same train episodes both 
 learner acts (``--beta 0``, as in 18 of the capacity recipe's 24 rounds; 1 = the teacher acts;
 the learner is ``--checkpoint``, a trained policy, so episodes have their usual length), every
 visited state is rendered and labelled with the teacher's action. One worker is
-:func:`baselines.cma.bc.rollout` in this process (``--workers 1``); two is
-:class:`baselines.cma.parallel.RolloutPool` (``--workers 2``). Each timing follows a warm-up pass on
+:func:`baselines.cma.bc.rollout` in this process (what the trainer's ``--workers 1`` runs); two
+is :class:`baselines.cma.parallel.RolloutPool` (its ``--workers 2``). Each timing follows a warm-up pass on
 other episodes (imports, SAPIEN, first renders, so start-up is not counted; it is reported
 apart), and the repeats alternate which mode goes first. Medians; run it on an idle machine.
 """
@@ -37,23 +37,26 @@ def timed_rollouts(workers: int, indices: list[int], warm: list[int], beta: floa
     torch.manual_seed(0)
     policy, meta = load_policy(checkpoint)
     resolution = int(meta["resolution"])
-    t0 = time.perf_counter()
+    t0 = time.perf_counter()  # start-up: the env or the pool, then a warm-up pass
     if workers == 1:
         env = make_env("train", resolution)
-        rollout(env, policy, warm, beta, resolution, np.random.default_rng(0), Buffer(), progress=False)
-        start = time.perf_counter() - t0
-        t1 = time.perf_counter()
-        stats = rollout(env, policy, indices, beta, resolution, np.random.default_rng(1), Buffer(), progress=False)
-        seconds = time.perf_counter() - t1
-        env.close()
+
+        def run(episodes: list[int], seed: int) -> dict:
+            return rollout(env, policy, episodes, beta, resolution, np.random.default_rng(seed), Buffer(),
+                           progress=False)
+        close = env.close
     else:
         pool = RolloutPool(workers, ("train",), resolution, policy_config(policy))
-        pool.rollout("train", policy, warm, beta, resolution, 0)
-        start = time.perf_counter() - t0
-        t1 = time.perf_counter()
-        stats, _ = pool.rollout("train", policy, indices, beta, resolution, 1)
-        seconds = time.perf_counter() - t1
-        pool.close()
+
+        def run(episodes: list[int], seed: int) -> dict:
+            return pool.rollout("train", policy, episodes, beta, resolution, seed)[0]
+        close = pool.close
+    run(warm, 0)
+    start = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    stats = run(indices, 1)
+    seconds = time.perf_counter() - t1
+    close()
     return {"start_s": start, "env_steps": stats["env_steps"], "seconds": seconds,
             "steps_per_s": stats["env_steps"] / max(seconds, 1e-9)}
 

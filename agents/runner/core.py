@@ -20,7 +20,7 @@ from tqdm import tqdm
 from agents.base import resolve_agent_class, weights_fingerprint
 from agents.runner.backends import WorkerStartupError, make_backend
 from agents.runner.episode import TIMING_KEYS
-from agents.runner.records import RecordFile, load_records, write_json_atomic, write_trace
+from agents.runner.records import RECORDS, RecordFile, load_records, write_json_atomic, write_trace
 from agents.runner.worker import WorkerSpec
 from vlnce_gym.metrics import METRIC_KEYS, summarize
 
@@ -142,7 +142,7 @@ def evaluate(agent_spec: str, out_dir: str | Path, split: str = "val_unseen", ep
     agent_kwargs = dict(agent_kwargs or {})
     cls = check_agent(agent_spec, agent_kwargs)
     out = Path(out_dir)
-    check_env(env_kwargs, episodes, load_records(out / "episodes.jsonl") if out.is_dir() else None, out)
+    check_env(env_kwargs, episodes, load_records(out / RECORDS) if out.is_dir() else None, out)
     spec = WorkerSpec(env_kwargs, agent_spec, agent_kwargs, seed)
     name = name or agent_spec
     if ray:

@@ -19,11 +19,12 @@ import hashlib
 import json
 from pathlib import Path
 
+from vlnce_gym.episodes.language import CURRENT_VERSION
 from vlnce_gym.episodes.schema import Episode, read_episodes
 from vlnce_gym.scene.house import House
 
 DATA_DIR = Path(__file__).parent / "data"
-FROZEN_VERSION = 3  # the benchmark: bare split names (== language.CURRENT_VERSION)
+FROZEN_VERSION = CURRENT_VERSION  # the benchmark: what bare split names mean
 HASHES_VERSION = 2  # its manifest also holds the house hashes and v1's episode hashes
 SHIPPED_VERSIONS = (2, 3)  # generator versions whose evaluation splits ship as files
 FROZEN_DIR = DATA_DIR / f"procedural-v{FROZEN_VERSION}"
