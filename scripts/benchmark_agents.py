@@ -5,9 +5,11 @@
     python scripts/benchmark_agents.py --agents forward --episodes 4 --speedup-episodes 60 \
         --speedup-resolutions 64,128,224 --repeats 3
 
-For each agent, one in-process run (``--workers 1``) over the same episodes gives episodes per
+For each agent, an in-process run (``--workers 1``) over the same episodes gives episodes per
 minute and the time per step split into rendering, candidate prediction, decision (policy or LLM)
-and the rest of the env. Then ``--speedup-agent`` runs the same episodes with 1 and with 2 worker
+and the rest of the env; with ``--repeats N`` it runs N times and reports medians (each run's
+seconds per step beside them), e.g. the Cog-GA speed figure of docs/cog_ga.md:
+``--agents cog-ga --llm embedded --agent-kwargs '{"cache": null}' --episodes 4 --resolution 96 --speedup-agent '' --repeats 3``. Then ``--speedup-agent`` runs the same episodes with 1 and with 2 worker
 processes, back to back in this one invocation (``--repeats`` pairs per resolution in
 ``--speedup-resolutions``), and the speed-up is the ratio of episodes/minute. Steady-state figures
 leave out the time until every process has finished its first episode (process start, imports,
@@ -42,11 +44,22 @@ def _records(run: Path) -> list[dict]:
     return list(load_records(run / "episodes.jsonl").values())
 
 
-def bench_agent(agent: str, out: Path, args, env_kwargs: dict, kwargs: dict) -> dict:
+def median_row(runs: list[dict]) -> dict:
+    """One agent's row from repeated serial runs: the median of every number, each run's s/step kept."""
+    import statistics
+
+    row = {k: (statistics.median(r[k] for r in runs) if isinstance(v, (int, float)) else v)
+           for k, v in runs[0].items()}
+    row["repeats"] = len(runs)
+    row["seconds_per_step_runs"] = [round(r["seconds_per_step"], 3) for r in runs]
+    return row
+
+
+def bench_agent(agent: str, out: Path, args, env_kwargs: dict, kwargs: dict, rep: int = 0) -> dict:
     """One serial run; returns episodes/minute and the per-step split."""
     from agents.runner import evaluate
 
-    run = out / f"{agent.replace(':', '_')}_w1"
+    run = out / f"{agent.replace(':', '_')}_w1" if rep == 0 else out / f"{agent.replace(':', '_')}_w1_{rep}"
     shutil.rmtree(run, ignore_errors=True)
     s = evaluate(agent, run, args.split, args.episodes, 1, env_kwargs, kwargs, progress=not args.quiet)
     recs = [r for r in _records(run) if "error" not in r]
@@ -101,8 +114,10 @@ def to_markdown(rows: list[dict], speedups: list[dict], header: str) -> str:
     lines = [header, "", "| agent | episodes | episodes/min | s/step | render | candidates | decision | "
              "env other | steps/episode |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
+        each = ("" if r.get("repeats", 1) == 1 else
+                " (" + " / ".join(f"{v:.3f}" for v in r["seconds_per_step_runs"]) + ")")
         lines.append(f"| {r['agent']} | {r['episodes']} | {r['episodes_per_minute']:.1f} | "
-                     f"{r['seconds_per_step']:.3f} | {r['render_s']:.3f} | {r['candidates_s']:.3f} | "
+                     f"{r['seconds_per_step']:.3f}{each} | {r['render_s']:.3f} | {r['candidates_s']:.3f} | "
                      f"{r['decision_s']:.4f} | {r['env_s']:.3f} | {r['steps_per_episode']:.2f} |")
     if speedups:
         lines += ["", "| agent | pixels | episodes x repeats | workers 1 ep/min | workers 2 ep/min | "
@@ -147,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--speedup-episodes", type=int, default=24)
     p.add_argument("--speedup-resolutions", default=None,
                    help="comma-separated pixel sizes for the workers 1 vs 2 run (default: --resolution)")
-    p.add_argument("--repeats", type=int, default=1, help="workers 1 / 2 pairs per resolution (median)")
+    p.add_argument("--repeats", type=int, default=1, help="serial runs per agent, and workers 1 / 2 pairs per resolution (medians; each run's s/step shown)")
     p.add_argument("--out", default="runs/bench_agents")
     p.add_argument("--quiet", action="store_true")
     args = p.parse_args(argv)
@@ -161,7 +176,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.repeats < 1:
             raise ValueError(f"--repeats must be at least 1, got {args.repeats}.")
         sizes = _resolutions(args.speedup_resolutions or str(args.resolution))
-        rows = [bench_agent(a, out, args, env_kwargs, kwargs[a]) for a in agents]
+        rows = [median_row([bench_agent(a, out, args, env_kwargs, kwargs[a], rep) for rep in range(args.repeats)])
+                for a in agents]
         speedups = [bench_speedup(args.speedup_agent, out, args,
                                   {"sensor": {**env_kwargs["sensor"], "width": n, "height": n}},
                                   kwargs[args.speedup_agent])
