@@ -32,7 +32,7 @@ compare: setup
 headline: setup
 	OMP_NUM_THREADS=1 $(PY) -m scripts.compare --agents random,forward,oracle,cma,cma-cap-seed0=cma,seq2seq-seed0=cma,seq2seq-seed1=cma,seq2seq-seed2=cma,cog-ga-rules,cog-ga --llm embedded \
 	    --agent-kwargs '{"cma-cap-seed0": {"checkpoint": "baselines/cma/checkpoints/cma_cap_seed0.pt"}, "seq2seq-seed0": {"checkpoint": "baselines/cma/checkpoints/seq2seq_seed0.pt"}, "seq2seq-seed1": {"checkpoint": "baselines/cma/checkpoints/seq2seq_seed1.pt"}, "seq2seq-seed2": {"checkpoint": "baselines/cma/checkpoints/seq2seq_seed2.pt"}}' --split test@v3 --episodes 360 --workers 2 --resolution 64 --episode-timeout 900 --report-episodes 10 --quiet --out runs/headline_test
-	$(PY) -m agents.report runs/headline_test --episodes 0 --no-strips --markdown docs/results_test.md --curve "CMA WordPiece seed 0=docs/cma_capacity_wp_seed0_log.csv" --curve "CMA v1 words seed 0=docs/cma_capacity_seed0_log.csv" --curve-episodes 50
+	$(PY) -m agents.report runs/headline_test --episodes 0 --no-strips --markdown docs/results_test.md --curve "CMA WordPiece seed 0=docs/cma_capacity_wp_seed0_log.csv" --curve "CMA v3 text seed 1=docs/cma_capacity_v3_seed1_log.csv" --curve "CMA v3 text seed 2=docs/cma_capacity_v3_seed2_log.csv" --curve "CMA v1 words seed 0=docs/cma_capacity_seed0_log.csv" --curve-episodes 50
 
 waypoints: setup
 	OMP_NUM_THREADS=1 nice -n 10 $(PY) -m scripts.make_waypoint_data --split train --poses 100 --out runs/waypoint_data/train
