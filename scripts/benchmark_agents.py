@@ -9,7 +9,8 @@ For each agent, an in-process run (``--workers 1``) over the same episodes gives
 minute and the time per step split into rendering, candidate prediction, decision (policy or LLM)
 and the rest of the env; with ``--repeats N`` it runs N times and reports medians (each run's
 seconds per step beside them), e.g. the Cog-GA speed figure of docs/cog_ga.md:
-``--agents cog-ga --llm embedded --agent-kwargs '{"cache": null}' --episodes 4 --resolution 96 --speedup-agent '' --repeats 3``. Then ``--speedup-agent`` runs the same episodes with 1 and with 2 worker
+``--agents cog-ga --llm embedded --agent-kwargs '{"cache": null}' --episodes 4 --resolution 96
+--speedup-agent '' --repeats 3``. Then ``--speedup-agent`` runs the same episodes with 1 and with 2 worker
 processes, back to back in this one invocation (``--repeats`` pairs per resolution in
 ``--speedup-resolutions``), and the speed-up is the ratio of episodes/minute. Steady-state figures
 leave out the time until every process has finished its first episode (process start, imports,
@@ -40,8 +41,9 @@ def steady_rate(records: list[dict], workers: int) -> float:
 
 def _records(run: Path) -> list[dict]:
     from agents.runner import load_records
+    from agents.runner.records import RECORDS
 
-    return list(load_records(run / "episodes.jsonl").values())
+    return list(load_records(run / RECORDS).values())
 
 
 def median_row(runs: list[dict]) -> dict:
@@ -59,7 +61,7 @@ def bench_agent(agent: str, out: Path, args, env_kwargs: dict, kwargs: dict, rep
     """One serial run; returns episodes/minute and the per-step split."""
     from agents.runner import evaluate
 
-    run = out / f"{agent.replace(':', '_')}_w1" if rep == 0 else out / f"{agent.replace(':', '_')}_w1_{rep}"
+    run = out / (f"{agent.replace(':', '_')}_w1" + (f"_{rep}" if rep else ""))
     shutil.rmtree(run, ignore_errors=True)
     s = evaluate(agent, run, args.split, args.episodes, 1, env_kwargs, kwargs, progress=not args.quiet)
     recs = [r for r in _records(run) if "error" not in r]
@@ -162,7 +164,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--speedup-episodes", type=int, default=24)
     p.add_argument("--speedup-resolutions", default=None,
                    help="comma-separated pixel sizes for the workers 1 vs 2 run (default: --resolution)")
-    p.add_argument("--repeats", type=int, default=1, help="serial runs per agent, and workers 1 / 2 pairs per resolution (medians; each run's s/step shown)")
+    p.add_argument("--repeats", type=int, default=1, help="serial runs per agent, and workers 1 / 2 pairs per resolution "
+                        "(medians; each run's s/step shown)")
     p.add_argument("--out", default="runs/bench_agents")
     p.add_argument("--quiet", action="store_true")
     args = p.parse_args(argv)
