@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -245,6 +246,21 @@ def test_shipped_capacity_checkpoint_is_the_best_validated_round_of_its_run():
     assert (meta["seed"], meta["round"], meta["env_steps"]) == (0, 4, 11688)
     assert meta["val_split"] == "val_unseen" and meta["val_episodes"] == list(range(200, 250))
     assert meta["val_sr"] == 0.28 and meta["resolution"] == 32
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_shipped_v3_seed_checkpoints_are_their_runs_best_validated_rounds(seed):
+    """cma_cap_v3_seed{1,2}.pt: each run's best round by per-round val SR (rounds 0-9 of its log)."""
+    path = DEFAULT_CHECKPOINT.with_name(f"cma_cap_v3_seed{seed}.pt")
+    assert path.is_file() and path.stat().st_size < 20e6
+    _, meta = load_policy(path)
+    assert meta["seed"] == seed and meta["val_split"] == "val_unseen@v3"
+    assert meta["args"]["train_split"] == "train@v3" and meta["val_episodes"] == list(range(200, 250))
+    log = Path(__file__).resolve().parents[1] / "docs" / f"cma_capacity_v3_seed{seed}_log.csv"
+    rows = [r for r in csv.DictReader(log.open()) if int(r["round"]) <= 9]
+    best = max(rows, key=lambda r: (float(r["val_sr"]), -int(r["round"])))
+    assert (meta["round"], meta["env_steps"], meta["val_sr"]) == (
+        int(best["round"]), int(best["env_steps"]), float(best["val_sr"]))
 
 
 def test_killed_training_resumes_to_the_same_run(tmp_path, monkeypatch):
