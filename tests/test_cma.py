@@ -258,7 +258,7 @@ def test_shipped_v3_seed_checkpoints_are_their_runs_best_validated_rounds(seed):
     assert meta["args"]["train_split"] == "train@v3" and meta["val_episodes"] == list(range(200, 250))
     log = Path(__file__).resolve().parents[1] / "docs" / f"cma_capacity_v3_seed{seed}_log.csv"
     rows = [r for r in csv.DictReader(log.open()) if int(r["round"]) <= 9]
-    best = max(rows, key=lambda r: (float(r["val_sr"]), -int(r["round"])))
+    best = max(rows, key=lambda r: (float(r["val_sr"]), int(r["round"])))  # train.py: val_sr >= best, a tie goes to the later round
     assert (meta["round"], meta["env_steps"], meta["val_sr"]) == (
         int(best["round"]), int(best["env_steps"]), float(best["val_sr"]))
 
