@@ -65,6 +65,21 @@ def progress_target(row: dict, order: list[int], tau: float) -> list[float] | No
     return [x / total for x in w]
 
 
+def success_label(row: dict, within: float) -> dict:
+    """The row with the teacher's STOP line moved out to ``within`` metres of the goal.
+
+    The env's teacher stops only within 1.0 m of the goal (``ORACLE_STOP_DISTANCE``) and keeps
+    moving between 1 and 3 m, where a STOP already succeeds (``success_distance`` 3.0 m): a student
+    imitating it learns to walk through the goal region. With ``within`` > 0, a row collected with
+    distances whose goal geodesic where the agent stands (``distances[0]``) is below ``within`` is
+    labelled STOP. Rows without distances, and ``within`` 0, keep the teacher's label.
+    """
+    dist = row.get("distances")
+    if within <= 0 or not dist or dist[0] is None or dist[0] >= within or int(row["teacher"]) == 0:
+        return row
+    return dict(row, teacher=0)
+
+
 # ---------------------------------------------------------------------------------- training
 def render(row: dict, rng: np.random.Generator | None = None, dropout: float = 0.0,
            shuffle: float = 0.0, with_order: bool = False, stop_line: str = "place") -> tuple:
@@ -156,6 +171,7 @@ def _encode(args, backend, row: dict, view: int) -> dict:
     """One rendering of a row (its own seeded dropout/shuffle draw), tokenized once: the ids, the
     option numbers' tokens, each option line's end position and the teacher's option."""
     rng = np.random.default_rng([args.seed, row["episode_index"], row["t"], view])
+    row = success_label(row, getattr(args, "stop_within", 0.0))  # after the cache key: the states do not change
     prompt, options, teacher, order = render(row, rng, args.section_dropout, args.shuffle, with_order=True,
                                              stop_line=getattr(args, "stop_line", "place"))
     ids, positions = backend.option_positions(prompt, options)
@@ -209,7 +225,7 @@ def train(args) -> int:
     examples = build_cache(args, backend, rows, work / "cache")
     held_out = range(args.holdout_from, args.holdout_to)
     held = [e for e in examples if e["episode_index"] in held_out and e["view"] == 0]
-    examples = [e for e in examples if e["episode_index"] not in held_out]
+    examples = [e for e in examples if e["episode_index"] not in held_out and e["episode_index"] >= args.train_from]
     adapter_dir, state_path = work / "adapter", work / "state.pt"
     if (adapter_dir / "adapter_model.safetensors").exists():
         model = PeftModel.from_pretrained(base, str(adapter_dir), is_trainable=True)
@@ -394,10 +410,16 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--tau", type=float, default=0.0,
                    help="metres: soft targets over moves, exp(-(geodesic after - best) / tau), from rows "
                         "collected with distances (0: the teacher's one-hot label)")
+    t.add_argument("--stop-within", type=float, default=0.0,
+                   help="metres: label STOP where the goal is nearer than this (rows with distances; the "
+                        "env's teacher stops within 1.0 m, success is within 3.0 m; 0: the teacher's label)")
     t.add_argument("--views", type=int, default=1, help="renders (dropout/shuffle draws) cached per row")
     t.add_argument("--holdout-from", type=int, default=10**9,
                    help="rows of train episodes from this index are held out (accuracy at each save)")
     t.add_argument("--holdout-to", type=int, default=10**9, help="... up to this index (exclusive)")
+    t.add_argument("--train-from", type=int, default=0,
+                   help="train only on rows of episodes from this index (the rest stay cached, e.g. a fine-tune "
+                        "on the rows collected with distances)")
     t.add_argument("--save-every", type=int, default=50)
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--threads", type=int, default=1, help="torch threads (1 on a shared CPU)")
@@ -419,6 +441,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="f1: STOP's per-step F1; episode: the share of held-out episodes whose first predicted "
                         "STOP falls where the teacher stops")
     k.add_argument("--stop-line", choices=STOP_LINES, default="place", help="as the training run's")
+    k.add_argument("--stop-within", type=float, default=0.0,
+                   help="metres: label STOP where the goal is nearer than this (rows with distances; the "
+                        "env's teacher stops within 1.0 m, success is within 3.0 m; 0: the teacher's label)")
     k.add_argument("--cache", default=None,
                    help="a training run's cache folder: read the held-out rows' states from it (pass the same "
                         "--data, --section-dropout and --shuffle as that run) instead of caching them again")

@@ -70,6 +70,15 @@ def test_progress_target_credits_moves_as_good_as_the_teachers():
     assert [row["options"][i] for i in order] == opts and order[teacher] == row["teacher"]
 
 
+def test_success_label_moves_the_teachers_stop_line_out_to_the_given_distance():
+    row = dict(ROW, options=ROW["options"] + ["In Rear, See sink, Is bathroom"], distances=[1.6, 0.9, 3.1, 6.0])
+    assert train_planner.success_label(row, 2.0)["teacher"] == 0  # 1.6 m from the goal: STOP succeeds here
+    assert train_planner.success_label(row, 1.5)["teacher"] == row["teacher"]  # farther than the line
+    assert train_planner.success_label(row, 0.0) is row  # off: the teacher's own label
+    assert train_planner.success_label(ROW, 2.0) is ROW  # a row collected without distances keeps its label
+    assert row["teacher"] != 0  # the row itself is not changed
+
+
 def test_cached_top_layers_give_the_full_models_answer_logits():
     """Training runs only the top layers over cached lower-layer states: same logits as the model."""
     import torch
