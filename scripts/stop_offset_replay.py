@@ -9,6 +9,10 @@ env's geodesic field (success within 3 m, SPL with the path walked so far, strai
 between the recorded poses).  ``delta = 0`` reproduces the run (checked against its records).
 
     python -m scripts.stop_offset_replay runs/eval/val40/cog-ga --split val_unseen --deltas 0,0.25,0.5,1
+    python -m scripts.stop_offset_replay runs/eval/a/cog-ga --split val_unseen --deltas 0.5 --against runs/eval/b/cog-ga --against-delta 0.25
+
+``--against`` pairs two runs of the same episodes, each at its own offset (SR / SPL difference with
+a 95% paired bootstrap interval, McNemar's exact test).
 """
 
 from __future__ import annotations
@@ -29,15 +33,15 @@ def first_stop(scores: list[list[float]], delta: float) -> int | None:
     return None
 
 
-def replay(run: Path, split: str, deltas: list[float], radius: float = 3.0) -> list[dict]:
-    """SR / SPL / steps of the run for each STOP offset ``delta``."""
+def episode_outcomes(run: Path, split: str, deltas: list[float], radius: float = 3.0) -> dict:
+    """Per delta, per episode index: (success, SPL, steps) of the run replayed at that offset."""
     import gymnasium as gym
 
     import vlnce_gym  # noqa: F401
 
     records = [json.loads(line) for line in (run / "episodes.jsonl").read_text().splitlines() if line.strip()]
     env = gym.make("VLNCE-Waypoint-v0", split=split, render=False)
-    rows = {d: [] for d in deltas}
+    out = {d: {} for d in deltas}
     for rec in records:
         trace = json.loads((run / "traces" / f"{rec['episode_index']:05d}.json").read_text())
         scores = [s.get("scores", {}).get("llm", []) for s in trace["steps"]]
@@ -48,16 +52,43 @@ def replay(run: Path, split: str, deltas: list[float], radius: float = 3.0) -> l
         for d in deltas:
             i = first_stop(scores, d)
             if i is None or i >= len(poses):  # the recorded end (budget, or no candidate)
-                rows[d].append((rec["sr"], rec["spl"], rec["steps"]))
+                out[d][rec["episode_index"]] = (rec["sr"], rec["spl"], rec["steps"])
                 continue
-            g = float(st.field.distance(poses[i]))
-            ok = float(g <= radius)
-            spl = ok * st.start_geodesic / max(st.start_geodesic, walked[i])
-            rows[d].append((ok, spl, i + 1))
+            ok = float(float(st.field.distance(poses[i])) <= radius)
+            out[d][rec["episode_index"]] = (ok, ok * st.start_geodesic / max(st.start_geodesic, walked[i]), i + 1)
     env.close()
-    return [{"delta": d, "episodes": len(v), "sr": round(float(np.mean([r[0] for r in v])), 4),
-             "spl": round(float(np.mean([r[1] for r in v])), 4), "steps": round(float(np.mean([r[2] for r in v])), 2)}
-            for d, v in rows.items()]
+    return out
+
+
+def replay(run: Path, split: str, deltas: list[float], radius: float = 3.0) -> list[dict]:
+    """SR / SPL / steps of the run for each STOP offset ``delta``."""
+    out = episode_outcomes(run, split, deltas, radius)
+    return [{"delta": d, "episodes": len(v), "sr": round(float(np.mean([r[0] for r in v.values()])), 4),
+             "spl": round(float(np.mean([r[1] for r in v.values()])), 4),
+             "steps": round(float(np.mean([r[2] for r in v.values()])), 2)}
+            for d, v in out.items()]
+
+
+def paired(run: Path, delta: float, other: Path, other_delta: float, split: str) -> dict:
+    """Two recorded runs, each replayed at its own offset, paired on the episodes both hold:
+    SR and SPL of each, the difference (``run`` minus ``other``) with its 95% bootstrap interval,
+    and McNemar's exact test on success."""
+    from agents.stats import mcnemar_exact, paired_difference
+
+    a = episode_outcomes(run, split, [delta])[delta]
+    b = episode_outcomes(other, split, [other_delta])[other_delta]
+    keys = sorted(set(a) & set(b))
+    if not keys:
+        raise ValueError(f"{run} and {other} share no episode; pair runs of the same split and episodes.")
+    result = {"episodes": len(keys)}
+    for name, col in (("sr", 0), ("spl", 1)):
+        xa, xb = [a[k][col] for k in keys], [b[k][col] for k in keys]
+        d = paired_difference(xa, xb)
+        result[name] = [round(float(np.mean(xa)), 4), round(float(np.mean(xb)), 4)]
+        result[f"{name}_diff"] = [round(d.diff, 4), round(d.lo, 4), round(d.hi, 4)]
+    only_a, only_b, p = mcnemar_exact([a[k][0] > 0 for k in keys], [b[k][0] > 0 for k in keys])
+    result["mcnemar"] = {"only_run": only_a, "only_against": only_b, "p": round(p, 4)}
+    return result
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -65,6 +96,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("run", help="an agent's folder of a run (episodes.jsonl + traces/)")
     p.add_argument("--split", required=True)
     p.add_argument("--deltas", default="0,0.25,0.5,0.75,1,1.5")
+    p.add_argument("--against", default=None,
+                   help="another recorded run of the same episodes: pair the two, the first at the (single) "
+                        "--deltas value, this one at --against-delta")
+    p.add_argument("--against-delta", type=float, default=0.0)
     args = p.parse_args(argv)
     if args.split.startswith("test"):
         print("stop_offset_replay: choices are made on train/val splits; the test split is for the headline only.",
@@ -75,7 +110,16 @@ def main(argv: list[str] | None = None) -> int:
         print(f"stop_offset_replay: {run} has no traces/ folder; run the agent with its trace on (the default).",
               file=sys.stderr)
         return 2
-    for row in replay(run, args.split, [float(x) for x in args.deltas.split(",")]):
+    deltas = [float(x) for x in args.deltas.split(",")]
+    if args.against is not None:
+        other = Path(args.against)
+        if len(deltas) != 1 or not (other / "traces").is_dir():
+            print("stop_offset_replay: --against pairs two runs at one offset each: pass one --deltas value and "
+                  "a run folder with traces/.", file=sys.stderr)
+            return 2
+        print(json.dumps(paired(run, deltas[0], other, args.against_delta, args.split)))
+        return 0
+    for row in replay(run, args.split, deltas):
         print(json.dumps(row))
     return 0
 

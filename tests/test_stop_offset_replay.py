@@ -43,3 +43,15 @@ def test_the_test_split_and_a_run_without_traces_are_refused(tmp_path, capsys):
     assert "headline only" in capsys.readouterr().err
     assert stop_offset_replay.main([str(tmp_path), "--split", "val_unseen"]) == 2
     assert "no traces/ folder" in capsys.readouterr().err
+
+
+def test_two_runs_pair_each_at_its_own_offset(tmp_path):
+    run, _, _ = _run(tmp_path / "a")
+    other, _, _ = _run(tmp_path / "b")
+    same = stop_offset_replay.paired(run, 0.6, other, 0.6, "val_unseen")
+    assert same["episodes"] == 1 and same["sr"] == [1.0, 1.0] and same["sr_diff"][0] == 0.0
+    assert same["mcnemar"] == {"only_run": 0, "only_against": 0, "p": 1.0}
+    apart = stop_offset_replay.paired(run, 0.6, other, 1.2, "val_unseen")  # the other stops at the start
+    assert apart["sr"] == [1.0, 0.0] and apart["sr_diff"][0] == 1.0 and apart["mcnemar"]["only_run"] == 1
+    assert stop_offset_replay.main([str(run), "--split", "val_unseen", "--deltas", "0.5,1",
+                                    "--against", str(other)]) == 2
