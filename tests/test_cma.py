@@ -250,14 +250,15 @@ def test_shipped_capacity_checkpoint_is_the_best_validated_round_of_its_run():
 
 @pytest.mark.parametrize("seed", [1, 2])
 def test_shipped_v3_seed_checkpoints_are_their_runs_best_validated_rounds(seed):
-    """cma_cap_v3_seed{1,2}.pt: each run's best round by per-round val SR (rounds 0-9 of its log)."""
+    """cma_cap_v3_seed{1,2}.pt: each run's best round by per-round val SR over its whole log (run past 50k env steps)."""
     path = DEFAULT_CHECKPOINT.with_name(f"cma_cap_v3_seed{seed}.pt")
     assert path.is_file() and path.stat().st_size < 20e6
     _, meta = load_policy(path)
     assert meta["seed"] == seed and meta["val_split"] == "val_unseen@v3"
     assert meta["args"]["train_split"] == "train@v3" and meta["val_episodes"] == list(range(200, 250))
     log = Path(__file__).resolve().parents[1] / "docs" / f"cma_capacity_v3_seed{seed}_log.csv"
-    rows = [r for r in csv.DictReader(log.open()) if int(r["round"]) <= 9]
+    rows = list(csv.DictReader(log.open()))
+    assert int(rows[-1]["env_steps"]) >= 50_000  # the capacity recipe, taken past 50k env steps as seed 0 was
     best = max(rows, key=lambda r: (float(r["val_sr"]), int(r["round"])))  # train.py: val_sr >= best, a tie goes to the later round
     assert (meta["round"], meta["env_steps"], meta["val_sr"]) == (
         int(best["round"]), int(best["env_steps"]), float(best["val_sr"]))
