@@ -117,7 +117,11 @@ def main(argv: list[str] | None = None) -> int:
             print("stop_offset_replay: --against pairs two runs at one offset each: pass one --deltas value and "
                   "a run folder with traces/.", file=sys.stderr)
             return 2
-        print(json.dumps(paired(run, deltas[0], other, args.against_delta, args.split)))
+        try:
+            print(json.dumps(paired(run, deltas[0], other, args.against_delta, args.split)))
+        except ValueError as e:
+            print(f"stop_offset_replay: {e}", file=sys.stderr)
+            return 2
         return 0
     for row in replay(run, args.split, deltas):
         print(json.dumps(row))

@@ -373,6 +373,13 @@ def ship(args) -> int:
     return 0
 
 
+def _add_stop_within(parser) -> None:
+    """``--stop-within``, shared by ``train`` and ``calibrate`` (calibrate must label as training did)."""
+    parser.add_argument("--stop-within", type=float, default=0.0,
+                        help="metres: label STOP where the goal is nearer than this (rows with distances; the "
+                             "env's teacher stops within 1.0 m, success is within 3.0 m; 0: the teacher's label)")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Sub-commands collect / train / calibrate / eval / ship."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -410,9 +417,7 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--tau", type=float, default=0.0,
                    help="metres: soft targets over moves, exp(-(geodesic after - best) / tau), from rows "
                         "collected with distances (0: the teacher's one-hot label)")
-    t.add_argument("--stop-within", type=float, default=0.0,
-                   help="metres: label STOP where the goal is nearer than this (rows with distances; the "
-                        "env's teacher stops within 1.0 m, success is within 3.0 m; 0: the teacher's label)")
+    _add_stop_within(t)
     t.add_argument("--views", type=int, default=1, help="renders (dropout/shuffle draws) cached per row")
     t.add_argument("--holdout-from", type=int, default=10**9,
                    help="rows of train episodes from this index are held out (accuracy at each save)")
@@ -441,9 +446,7 @@ def main(argv: list[str] | None = None) -> int:
                    help="f1: STOP's per-step F1; episode: the share of held-out episodes whose first predicted "
                         "STOP falls where the teacher stops")
     k.add_argument("--stop-line", choices=STOP_LINES, default="place", help="as the training run's")
-    k.add_argument("--stop-within", type=float, default=0.0,
-                   help="metres: label STOP where the goal is nearer than this (rows with distances; the "
-                        "env's teacher stops within 1.0 m, success is within 3.0 m; 0: the teacher's label)")
+    _add_stop_within(k)
     k.add_argument("--cache", default=None,
                    help="a training run's cache folder: read the held-out rows' states from it (pass the same "
                         "--data, --section-dropout and --shuffle as that run) instead of caching them again")

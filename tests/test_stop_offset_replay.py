@@ -55,3 +55,13 @@ def test_two_runs_pair_each_at_its_own_offset(tmp_path):
     assert apart["sr"] == [1.0, 0.0] and apart["sr_diff"][0] == 1.0 and apart["mcnemar"]["only_run"] == 1
     assert stop_offset_replay.main([str(run), "--split", "val_unseen", "--deltas", "0.5,1",
                                     "--against", str(other)]) == 2
+
+
+def test_runs_of_other_episodes_are_refused_with_a_sentence(tmp_path, capsys):
+    run, _, _ = _run(tmp_path / "a")
+    other, _, _ = _run(tmp_path / "b")
+    rec = json.loads((other / "episodes.jsonl").read_text())
+    (other / "episodes.jsonl").write_text(json.dumps(dict(rec, episode_index=1)) + "\n")
+    (other / "traces" / "00000.json").rename(other / "traces" / "00001.json")
+    assert stop_offset_replay.main([str(run), "--split", "val_unseen", "--deltas", "0.5", "--against", str(other)]) == 2
+    assert "share no episode" in capsys.readouterr().err
