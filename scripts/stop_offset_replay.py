@@ -12,7 +12,8 @@ between the recorded poses).  ``delta = 0`` reproduces the run (checked against 
     python -m scripts.stop_offset_replay runs/eval/a/cog-ga --split val_unseen --deltas 0.5 --against runs/eval/b/cog-ga --against-delta 0.25
 
 ``--against`` pairs two runs of the same episodes, each at its own offset (SR / SPL difference with
-a 95% paired bootstrap interval, McNemar's exact test).
+a 95% paired bootstrap interval, McNemar's exact test). ``--episodes 150:300`` reads only the episode
+indices in that half-open range (e.g. the part of a longer run that no choice was made on).
 """
 
 from __future__ import annotations
@@ -33,13 +34,17 @@ def first_stop(scores: list[list[float]], delta: float) -> int | None:
     return None
 
 
-def episode_outcomes(run: Path, split: str, deltas: list[float], radius: float = 3.0) -> dict:
-    """Per delta, per episode index: (success, SPL, steps) of the run replayed at that offset."""
+def episode_outcomes(run: Path, split: str, deltas: list[float], radius: float = 3.0,
+                     episodes: range | None = None) -> dict:
+    """Per delta, per episode index: (success, SPL, steps) of the run replayed at that offset
+    (only the indices in ``episodes`` when given)."""
     import gymnasium as gym
 
     import vlnce_gym  # noqa: F401
 
     records = [json.loads(line) for line in (run / "episodes.jsonl").read_text().splitlines() if line.strip()]
+    if episodes is not None:
+        records = [r for r in records if r["episode_index"] in episodes]
     env = gym.make("VLNCE-Waypoint-v0", split=split, render=False)
     out = {d: {} for d in deltas}
     for rec in records:
@@ -60,23 +65,25 @@ def episode_outcomes(run: Path, split: str, deltas: list[float], radius: float =
     return out
 
 
-def replay(run: Path, split: str, deltas: list[float], radius: float = 3.0) -> list[dict]:
+def replay(run: Path, split: str, deltas: list[float], radius: float = 3.0,
+           episodes: range | None = None) -> list[dict]:
     """SR / SPL / steps of the run for each STOP offset ``delta``."""
-    out = episode_outcomes(run, split, deltas, radius)
+    out = episode_outcomes(run, split, deltas, radius, episodes)
     return [{"delta": d, "episodes": len(v), "sr": round(float(np.mean([r[0] for r in v.values()])), 4),
              "spl": round(float(np.mean([r[1] for r in v.values()])), 4),
              "steps": round(float(np.mean([r[2] for r in v.values()])), 2)}
             for d, v in out.items()]
 
 
-def paired(run: Path, delta: float, other: Path, other_delta: float, split: str) -> dict:
+def paired(run: Path, delta: float, other: Path, other_delta: float, split: str,
+           episodes: range | None = None) -> dict:
     """Two recorded runs, each replayed at its own offset, paired on the episodes both hold:
     SR and SPL of each, the difference (``run`` minus ``other``) with its 95% bootstrap interval,
     and McNemar's exact test on success."""
     from agents.stats import mcnemar_exact, paired_difference
 
-    a = episode_outcomes(run, split, [delta])[delta]
-    b = episode_outcomes(other, split, [other_delta])[other_delta]
+    a = episode_outcomes(run, split, [delta], episodes=episodes)[delta]
+    b = episode_outcomes(other, split, [other_delta], episodes=episodes)[other_delta]
     keys = sorted(set(a) & set(b))
     if not keys:
         raise ValueError(f"{run} and {other} share no episode; pair runs of the same split and episodes.")
@@ -91,6 +98,14 @@ def paired(run: Path, delta: float, other: Path, other_delta: float, split: str)
     return result
 
 
+def _index_range(text: str) -> range:
+    """'150:300' -> range(150, 300); anything else is a ValueError."""
+    lo, hi = (int(x) for x in text.split(":"))  # not two parts: ValueError
+    if not 0 <= lo < hi:
+        raise ValueError(text)
+    return range(lo, hi)
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("run", help="an agent's folder of a run (episodes.jsonl + traces/)")
@@ -100,7 +115,15 @@ def main(argv: list[str] | None = None) -> int:
                    help="another recorded run of the same episodes: pair the two, the first at the (single) "
                         "--deltas value, this one at --against-delta")
     p.add_argument("--against-delta", type=float, default=0.0)
+    p.add_argument("--episodes", default=None, metavar="FROM:TO",
+                   help="only the episode indices FROM <= i < TO (e.g. 150:300)")
     args = p.parse_args(argv)
+    try:
+        episodes = None if args.episodes is None else _index_range(args.episodes)
+    except ValueError:
+        print(f"stop_offset_replay: --episodes takes FROM:TO, two whole numbers such as 150:300 (got {args.episodes!r}).",
+              file=sys.stderr)
+        return 2
     if args.split.startswith("test"):
         print("stop_offset_replay: choices are made on train/val splits; the test split is for the headline only.",
               file=sys.stderr)
@@ -118,12 +141,17 @@ def main(argv: list[str] | None = None) -> int:
                   "a run folder with traces/.", file=sys.stderr)
             return 2
         try:
-            print(json.dumps(paired(run, deltas[0], other, args.against_delta, args.split)))
+            print(json.dumps(paired(run, deltas[0], other, args.against_delta, args.split, episodes)))
         except ValueError as e:
             print(f"stop_offset_replay: {e}", file=sys.stderr)
             return 2
         return 0
-    for row in replay(run, args.split, deltas):
+    rows = replay(run, args.split, deltas, episodes=episodes)
+    if not rows[0]["episodes"]:
+        print(f"stop_offset_replay: {run} holds no episode in {args.episodes}; pass a range of recorded indices.",
+              file=sys.stderr)
+        return 2
+    for row in rows:
         print(json.dumps(row))
     return 0
 

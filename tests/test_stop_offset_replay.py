@@ -65,3 +65,20 @@ def test_runs_of_other_episodes_are_refused_with_a_sentence(tmp_path, capsys):
     (other / "traces" / "00000.json").rename(other / "traces" / "00001.json")
     assert stop_offset_replay.main([str(run), "--split", "val_unseen", "--deltas", "0.5", "--against", str(other)]) == 2
     assert "share no episode" in capsys.readouterr().err
+
+
+def test_an_episode_range_reads_only_those_episodes(tmp_path, capsys):
+    run, _, _ = _run(tmp_path)
+    rec = json.loads((run / "episodes.jsonl").read_text())
+    far = dict(rec, episode_index=5)  # STOP never wins at 0.6: the record's own failure stands
+    (run / "episodes.jsonl").write_text(json.dumps(rec) + "\n" + json.dumps(far) + "\n")
+    steps = [{"scores": {"llm": [-9.0, -1.0]}}, {"scores": {"llm": [-9.0, -1.0]}}]
+    (run / "traces" / "00005.json").write_text(json.dumps({"steps": steps}))
+    both = stop_offset_replay.replay(run, "val_unseen", [0.6])[0]
+    late = stop_offset_replay.replay(run, "val_unseen", [0.6], episodes=range(1, 10))[0]
+    assert (both["episodes"], both["sr"]) == (2, 0.5)
+    assert (late["episodes"], late["sr"]) == (1, 0.0)
+    assert stop_offset_replay.main([str(run), "--split", "val_unseen", "--deltas", "0.6", "--episodes", "150"]) == 2
+    assert "FROM:TO" in capsys.readouterr().err
+    assert stop_offset_replay.main([str(run), "--split", "val_unseen", "--deltas", "0.6", "--episodes", "50:60"]) == 2
+    assert "no episode in 50:60" in capsys.readouterr().err
