@@ -202,6 +202,31 @@ def _heldout(model, examples: list[dict], args, head: dict | None) -> dict:
             "stop_precision": round(both / max(1, pred.count(0)), 4)}
 
 
+def init_model(base, init: Path, layers: int):
+    """An earlier adapter as the trainable start. One that adapts fewer than the top ``layers``
+    layers is widened to them: its LoRA weights on its own layers, zero-started LoRA (the same
+    model) on the others, so `train --layers 8 --init <a 4-layer adapter>` starts where it left off."""
+    from peft import LoraConfig, PeftModel, get_peft_model, set_peft_model_state_dict
+    from safetensors.torch import load_file
+
+    cfg = json.loads((init / "adapter_config.json").read_text())
+    n = base.config.num_hidden_layers
+    want, have = list(range(n - layers, n)), cfg.get("layers_to_transform")
+    if have is None or sorted(have) == want:
+        return PeftModel.from_pretrained(base, str(init), is_trainable=True)
+    if not set(have) <= set(want):
+        raise ValueError(f"--init {init} adapts layers {min(have)}-{max(have)}, below the top --layers {layers}; "
+                         f"pass --layers {n - min(have)} or more.")
+    wide = LoraConfig(r=cfg["r"], lora_alpha=cfg["lora_alpha"], lora_dropout=cfg.get("lora_dropout", 0.05),
+                      target_modules=cfg["target_modules"], layers_to_transform=want)
+    model = get_peft_model(base, wide)
+    loaded = set_peft_model_state_dict(model, load_file(str(init / "adapter_model.safetensors")))
+    if loaded.unexpected_keys:
+        raise ValueError(f"--init {init} holds weights this model has no place for "
+                         f"({loaded.unexpected_keys[0]}, ...); was it trained on another base model?")
+    return model
+
+
 def train(args) -> int:
     """LoRA on the top ``--layers`` layers over cached lower-layer states; cross-entropy of the
     teacher's option number at the answer position; resumable."""
@@ -230,7 +255,11 @@ def train(args) -> int:
     if (adapter_dir / "adapter_model.safetensors").exists():
         model = PeftModel.from_pretrained(base, str(adapter_dir), is_trainable=True)
     elif args.init:  # continue from an earlier round's adapter (a new DAgger round)
-        model = PeftModel.from_pretrained(base, str(args.init), is_trainable=True)
+        try:
+            model = init_model(base, Path(args.init), args.layers)
+        except ValueError as e:
+            print(f"train_planner: {e}", file=sys.stderr)
+            return 2
     else:
         cfg = LoraConfig(r=args.rank, lora_alpha=2 * args.rank, lora_dropout=0.05,
                          target_modules=["q_proj", "k_proj", "v_proj", "o_proj", "gate_proj", "up_proj", "down_proj"],
