@@ -45,6 +45,9 @@ def episode_outcomes(run: Path, split: str, deltas: list[float], radius: float =
     records = [json.loads(line) for line in (run / "episodes.jsonl").read_text().splitlines() if line.strip()]
     if episodes is not None:
         records = [r for r in records if r["episode_index"] in episodes]
+        if not records:
+            raise ValueError(f"{run} holds no episode in {episodes.start}:{episodes.stop}; "
+                             "pass a range of recorded indices.")
     env = gym.make("VLNCE-Waypoint-v0", split=split, render=False)
     out = {d: {} for d in deltas}
     for rec in records:
@@ -140,19 +143,15 @@ def main(argv: list[str] | None = None) -> int:
             print("stop_offset_replay: --against pairs two runs at one offset each: pass one --deltas value and "
                   "a run folder with traces/.", file=sys.stderr)
             return 2
-        try:
+    try:
+        if args.against is not None:
             print(json.dumps(paired(run, deltas[0], other, args.against_delta, args.split, episodes)))
-        except ValueError as e:
-            print(f"stop_offset_replay: {e}", file=sys.stderr)
-            return 2
-        return 0
-    rows = replay(run, args.split, deltas, episodes=episodes)
-    if not rows[0]["episodes"]:
-        print(f"stop_offset_replay: {run} holds no episode in {args.episodes}; pass a range of recorded indices.",
-              file=sys.stderr)
+        else:
+            for row in replay(run, args.split, deltas, episodes=episodes):
+                print(json.dumps(row))
+    except ValueError as e:  # no episode to score: a sentence, not a traceback
+        print(f"stop_offset_replay: {e}", file=sys.stderr)
         return 2
-    for row in rows:
-        print(json.dumps(row))
     return 0
 
 

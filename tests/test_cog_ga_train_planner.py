@@ -260,7 +260,8 @@ def test_init_widens_a_narrower_adapter_to_the_same_model():
     assert wide.peft_config["default"].layers_to_transform == [24, 25, 26, 27, 28, 29]
     assert any("layers.24.self_attn.q_proj.lora_A" in n for n, _ in wide.named_parameters())
     assert narrow.training and wide.training  # both trainable; compared without LoRA dropout
-    narrow.eval(), wide.eval()
+    narrow.eval()
+    wide.eval()
     with torch.no_grad():
         assert torch.allclose(narrow(ids).logits, wide(ids).logits, atol=1e-5)
         assert not torch.allclose(wide(ids).logits, _bare_logits(ids), atol=1e-3)  # the adapter is in it
