@@ -36,7 +36,8 @@ def collect(args) -> int:
         done = {json.loads(line)["episode_index"] for line in out.read_text().splitlines() if line.strip()}
     env = gym.make("VLNCE-Waypoint-v0", split=args.split, resolution=args.resolution, teacher=True)
     agent = CogGAAgent(llm="embedded" if args.policy == "model" else "scripted", planner="model",
-                       adapter=args.adapter if args.policy == "model" else None, cache=None, trace=False)
+                       adapter=args.adapter if args.policy == "model" else None, cache=None, trace=False,
+                       candidate_line=args.candidate_line)
     rng = np.random.default_rng(args.seed)
     t0, n_steps = time.time(), 0
     for index in range(args.start, args.start + args.episodes):
@@ -67,7 +68,7 @@ def collect(args) -> int:
                                  "guidance": inputs.sub.guidance(), "step": inputs.step, "steps": inputs.steps,
                                  "is_last": inputs.sub.is_last, "here": inputs.here, "history": inputs.history,
                                  "observations": inputs.observations, "memories": inputs.memories,
-                                 "options": inputs.options(), "teacher": t_opt,
+                                 "options": inputs.options(), "candidate_line": args.candidate_line, "teacher": t_opt,
                                  "policy": option_of_action(decision.action, descs),
                                  "distances": option_distances(info["oracle_distances"], descs)})
             agent.commit(step, decision, action)
@@ -84,6 +85,35 @@ def collect(args) -> int:
     env.close()
     print(json.dumps({"steps": n_steps, "seconds": round(time.time() - t0, 1), "out": str(out)}))
     return 0
+
+
+def add_parser(sub) -> None:
+    """The ``collect`` sub-command's options."""
+    from agents.cog_ga.prompts import CANDIDATE_LINES
+
+    c = sub.add_parser("collect")
+    c.add_argument("--split", default="train")
+    c.add_argument("--start", type=int, default=0)
+    c.add_argument("--episodes", type=int, default=100)
+    c.add_argument("--policy", choices=("rules", "model"), default="rules")
+    c.add_argument("--adapter", default=None)
+    c.add_argument("--beta", type=float, default=0.5, help="probability of executing the teacher's action")
+    c.add_argument("--candidate-line", choices=CANDIDATE_LINES, default="plain",
+                   help="how candidate options read: 'plain' (In Left Front, See ...) or 'distance' (also the "
+                        "waypoint's metres and the step's target object's depth); kept in each row")
+    c.add_argument("--resolution", type=int, default=96)
+    c.add_argument("--seed", type=int, default=0)
+    c.add_argument("--out", required=True)
+    c.add_argument("--quiet", action="store_true")
+
+
+def candidate_line_of(rows: list[dict]) -> str:
+    """The one candidate-line format of the rows ('plain' for rows written before the setting)."""
+    lines = {r.get("candidate_line", "plain") for r in rows}
+    if len(lines) > 1:
+        raise ValueError(f"the rows mix candidate-line formats {sorted(lines)}; train on rows collected with one "
+                         "--candidate-line (collect the others again).")
+    return lines.pop() if lines else "plain"
 
 
 def option_distances(distances: list, descriptions: list) -> list:

@@ -37,7 +37,8 @@ import numpy as np
 
 from agents.cog_ga.llm.embedded import PROMPT_SETTINGS
 from agents.cog_ga.prompts import STOP_LINES
-from scripts.planner_collect import collect
+from scripts.planner_collect import add_parser as add_collect_parser
+from scripts.planner_collect import candidate_line_of, collect
 from scripts.planner_layers import lower_states, top_logits, top_scores
 
 SHIP_DIR = Path(__file__).resolve().parents[1] / "agents" / "cog_ga" / "data" / "planner_adapter"
@@ -239,6 +240,11 @@ def train(args) -> int:
     if not rows:
         print("train_planner: no training rows; run `collect` first.", file=sys.stderr)
         return 2
+    try:
+        prompt_settings = {"stop_line": args.stop_line, "candidate_line": candidate_line_of(rows)}
+    except ValueError as e:
+        print(f"train_planner: {e}", file=sys.stderr)
+        return 2
     work = Path(args.work)
     work.mkdir(parents=True, exist_ok=True)
     backend = _backend()
@@ -330,7 +336,7 @@ def train(args) -> int:
             t0 = time.time()
             state["heldout"].append([state["seen"], held_stats])
             model.save_pretrained(str(adapter_dir))
-            (adapter_dir / PROMPT_SETTINGS).write_text(json.dumps({"stop_line": args.stop_line}) + "\n")
+            (adapter_dir / PROMPT_SETTINGS).write_text(json.dumps(prompt_settings) + "\n")
             if head is not None:
                 from safetensors.torch import save_file
 
@@ -413,17 +419,7 @@ def main(argv: list[str] | None = None) -> int:
     """Sub-commands collect / train / calibrate / eval / ship."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="cmd", required=True)
-    c = sub.add_parser("collect")
-    c.add_argument("--split", default="train")
-    c.add_argument("--start", type=int, default=0)
-    c.add_argument("--episodes", type=int, default=100)
-    c.add_argument("--policy", choices=("rules", "model"), default="rules")
-    c.add_argument("--adapter", default=None)
-    c.add_argument("--beta", type=float, default=0.5, help="probability of executing the teacher's action")
-    c.add_argument("--resolution", type=int, default=96)
-    c.add_argument("--seed", type=int, default=0)
-    c.add_argument("--out", required=True)
-    c.add_argument("--quiet", action="store_true")
+    add_collect_parser(sub)
     t = sub.add_parser("train")
     t.add_argument("--data", nargs="+", required=True)
     t.add_argument("--work", required=True)

@@ -108,6 +108,37 @@ def test_stop_line_says_the_step_when_the_adapter_was_trained_so(env, tmp_path):
         CogGAAgent(**FAST, stop_line="sometimes")
 
 
+def test_candidate_line_with_distances(env, tmp_path):
+    """'distance' lines say the waypoint's metres and put the step's target object, with its depth,
+    first; an adapter whose prompt.json says so gets them (auto); the shipped one the plain line."""
+    import re
+    import shutil
+
+    from agents.cog_ga.agent import CogGAAgent
+    from agents.cog_ga.describer import WaypointDescription
+    from agents.cog_ga.llm.embedded import ADAPTER_DIR
+    from agents.cog_ga.planner_llm import candidate_text
+
+    d = WaypointDescription(0, 0.3, 2.14, "Left Front", ["red sofa", "tv", "lamp", "white coffee table"],
+                            ["sofa", "tv", "lamp", "coffee table"], object_depth={"sofa": 1.0, "coffee table": 2.46})
+    assert candidate_text(d, " (visited)") == "In Left Front, See red sofa, tv, lamp, Is unknown room (visited)"
+    assert candidate_text(d, "", "coffee table", "distance") == \
+        "In Left Front 2.1 m, See white coffee table 2.5 m, red sofa, tv, Is unknown room"
+    assert candidate_text(d, "", "bed", "distance") == "In Left Front 2.1 m, See red sofa, tv, lamp, Is unknown room"
+    with pytest.raises(ValueError, match="candidate line"):
+        candidate_text(d, line="far")
+    trained = tmp_path / "adapter"
+    shutil.copytree(ADAPTER_DIR, trained)
+    (trained / "prompt.json").write_text(json.dumps({"stop_line": "place", "candidate_line": "distance"}))
+    assert CogGAAgent(llm="embedded", adapter=str(trained), embedder="hash", cache=None, memory=None).candidate_line == "distance"
+    assert CogGAAgent(llm="embedded", embedder="hash", cache=None, memory=None).candidate_line == "plain"
+    far = _first_prompt(env, candidate_line="distance")
+    assert all(re.match(r"In [A-Za-z ]+ \d+\.\d m, See ", o) for o in far["options"][1:])
+    assert not any(re.match(r"In [A-Za-z ]+ \d", o) for o in _first_prompt(env)["options"][1:])
+    with pytest.raises(ValueError, match="candidate_line"):
+        CogGAAgent(**FAST, candidate_line="sometimes")
+
+
 def test_ablation_switches(env):
     obs, info = env.reset(options={"episode_index": 1})
     no_rat = make_agent("cog-ga-rules", dict(FAST, rationalization=False))

@@ -96,11 +96,16 @@ def test_cached_top_layers_give_the_full_models_answer_logits():
 
 def test_collect_labels_train_steps_with_the_teacher(tmp_path):
     out = tmp_path / "rows.jsonl"
-    args = ["collect", "--episodes", "1", "--beta", "1", "--resolution", "32", "--out", str(out), "--quiet"]
+    args = ["collect", "--episodes", "1", "--beta", "1", "--resolution", "32", "--out", str(out), "--quiet",
+            "--candidate-line", "distance"]
     assert train_planner.main(args) == 0
     rows = [json.loads(line) for line in out.read_text().splitlines()]
     assert rows and all(0 <= r["teacher"] < len(r["options"]) and r["options"][0].startswith("STOP: Is ") for r in rows)
     assert rows[-1]["teacher"] == 0 and all(r["teacher"] > 0 for r in rows[:-1])  # the teacher drove: STOP last
+    import re
+
+    assert all(r["candidate_line"] == "distance" and all(re.match(r"In [A-Za-z ]+ \d+\.\d m, See ", o) for o in r["options"][1:])
+               for r in rows)  # each move says how far its waypoint is
     for r in rows:  # the env's geodesic after each option: where a move gets nearer, the teacher's is the nearest
         dist = r["distances"]
         moves = [d for d in dist[1:] if d is not None]
@@ -111,6 +116,14 @@ def test_collect_labels_train_steps_with_the_teacher(tmp_path):
                for r in rows) >= len(rows) // 2
     assert train_planner.main(args) == 0
     assert len(out.read_text().splitlines()) == len(rows)  # resumed: the episode is not collected twice
+
+
+def test_training_refuses_rows_of_two_candidate_line_formats(tmp_path, capsys):
+    data = tmp_path / "rows.jsonl"
+    data.write_text(json.dumps(ROW) + "\n" + json.dumps(dict(ROW, t=1, candidate_line="distance")) + "\n")
+    assert train_planner.main(["train", "--data", str(data), "--work", str(tmp_path / "w")]) == 2
+    assert "mix candidate-line formats ['distance', 'plain']" in capsys.readouterr().err
+    assert not (tmp_path / "w").exists()  # refused before anything was cached
 
 
 def test_collect_refuses_validation_splits(capsys):
@@ -129,7 +142,7 @@ def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path, monkeypatch)
     adapter = tmp_path / "w" / "adapter"
     assert (adapter / "adapter_model.safetensors").exists() and (adapter / "adapter_config.json").exists()
     assert (adapter / "score_head.safetensors").exists()  # the default objective scores option lines
-    assert json.loads((adapter / "prompt.json").read_text()) == {"stop_line": "step"}  # read by the agent
+    assert json.loads((adapter / "prompt.json").read_text()) == {"stop_line": "step", "candidate_line": "plain"}  # read by the agent
     progress = json.loads((tmp_path / "w" / "progress.json").read_text())
     assert progress["seen"] == 3 and progress["tokens"] > 3 * 100
     before = (adapter / "adapter_model.safetensors").read_bytes()
@@ -161,7 +174,7 @@ def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path, monkeypatch)
     assert train_planner.main(["ship", "--work", str(tmp_path / "w"), "--stop-bias", "1.25"]) == 0
     shipped = load_file(str(tmp_path / "ship" / "score_head.safetensors"))
     assert float(shipped["stop_bias"]) == 1.25 and torch_equal(shipped["weight"], head["weight"])
-    assert json.loads((tmp_path / "ship" / "prompt.json").read_text()) == {"stop_line": "step"}
+    assert json.loads((tmp_path / "ship" / "prompt.json").read_text()) == {"stop_line": "step", "candidate_line": "plain"}
 
 
 def torch_equal(a, b) -> bool:

@@ -71,7 +71,8 @@ class CogGAAgent(AgentBase):
                  rationalize_with_llm: str | bool = "auto", cache: str | None = "default",
                  embedder: str = "minilm", weights: dict | None = None, stop_distance: float = 1.8,
                  max_steps: int = 15, trace: bool = True, llm_prompt: str = "short", llm_options: dict | None = None,
-                 colors: str = "rendered", history_len: int = 2, stop_line: str = "auto", seed: int = 0) -> None:
+                 colors: str = "rendered", history_len: int = 2, stop_line: str = "auto",
+                 candidate_line: str = "auto", seed: int = 0) -> None:
         """Build the agent; every option is a plain JSON value so ``--agent-kwargs`` can set it.
 
         ``planner``: "model" (the LLM's answer is the action) or "rules" (the fused baseline).
@@ -80,6 +81,9 @@ class CogGAAgent(AgentBase):
         ``stop_line``: how the STOP option reads: "place" ("STOP: Is kitchen, the fridge 1.2 m
         away"), "step" (also which step: "STOP: step 2 of 3, Is ...") or "auto" (the one the
         embedded adapter was trained with, its prompt.json; else "place").
+        ``candidate_line``: "plain" ("In Left Front, See ..."), "distance" (also the waypoint's
+        metres and the step's target object's depth: "In Left Front 2.1 m, See fridge 2.4 m, ...")
+        or "auto" (the adapter's prompt.json; else "plain").
         """
         if reflection not in REFLECTION_MODES:
             raise ValueError(f"reflection must be one of {REFLECTION_MODES}, got {reflection!r}.")
@@ -87,10 +91,11 @@ class CogGAAgent(AgentBase):
             raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}.")
         if stop_line not in ("auto", *prompts.STOP_LINES):
             raise ValueError(f"stop_line must be 'auto' or one of {prompts.STOP_LINES}, got {stop_line!r}.")
-        if stop_line == "auto":
-            trained = adapter_prompt(adapter_folder(adapter)) if planner == "model" and llm == "embedded" else {}
-            stop_line = trained.get("stop_line", "place")
-        self.stop_line = stop_line
+        if candidate_line not in ("auto", *prompts.CANDIDATE_LINES):
+            raise ValueError(f"candidate_line must be 'auto' or one of {prompts.CANDIDATE_LINES}, got {candidate_line!r}.")
+        trained = adapter_prompt(adapter_folder(adapter)) if planner == "model" and llm == "embedded" else {}
+        self.stop_line = trained.get("stop_line", "place") if stop_line == "auto" else stop_line
+        self.candidate_line = trained.get("candidate_line", "plain") if candidate_line == "auto" else candidate_line
         cache_path = cache_root() / "prompt_cache.sqlite" if cache == "default" else cache
         opts = dict(llm_options or {})
         if planner == "model" and llm == "embedded":
@@ -197,7 +202,7 @@ class CogGAAgent(AgentBase):
             observations=self.map.observation_chain_short(limit=self.history_len) if self.use_map else None,
             memories=step["memories"][:1] if self.memory is not None else None,
             visited=[bool(v > 0.5) for v in step["revisit"]] if self.use_map else None,
-            stop=self._stop_text(step, proc.i + 1, len(proc.subs)))
+            stop=self._stop_text(step, proc.i + 1, len(proc.subs)), candidate_line=self.candidate_line)
 
     def _stop_text(self, step: dict, k: int, n: int) -> str:
         text = stop_text(step["here"].room, step["here"].object_depth, step["sub"].what or "")

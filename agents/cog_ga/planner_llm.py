@@ -43,6 +43,7 @@ class PlannerInputs:
     memories: list[str] | None = None
     visited: list[bool] | None = None
     stop: str = prompts.PLANNER_STOP  # the STOP option's text (:func:`stop_text`)
+    candidate_line: str = "plain"  # "distance": the waypoint's and the target object's metres too
 
     def prompt(self) -> str:
         """The planner prompt."""
@@ -54,15 +55,27 @@ class PlannerInputs:
         out = [self.stop]
         for k, d in enumerate(self.descriptions):
             visited = prompts.PLANNER_VISITED if self.visited is not None and self.visited[k] else ""
-            out.append(candidate_text(d, visited))
+            out.append(candidate_text(d, visited, self.sub.what or "", self.candidate_line))
         return out
 
 
-def candidate_text(d: WaypointDescription, visited: str = "") -> str:
-    """'In Left Front, See red sofa, tv, Is living room'."""
-    see = ", ".join(d.objects[:MAX_OBJECTS]) or "nothing"
-    return prompts.PLANNER_CANDIDATE.format(direction=d.direction, objects=see,
-                                            room=d.room if d.room != "unknown" else "unknown room", visited=visited)
+def candidate_text(d: WaypointDescription, visited: str = "", what: str = "", line: str = "plain") -> str:
+    """'In Left Front, See red sofa, tv, Is living room'; with ``line="distance"`` the waypoint's
+    distance and, when the step's target object ``what`` is seen that way, its depth, listed first:
+    'In Left Front 2.1 m, See red sofa 2.4 m, tv, lamp, Is living room'. No threshold is applied."""
+    if line not in prompts.CANDIDATE_LINES:
+        raise ValueError(f"candidate line must be one of {prompts.CANDIDATE_LINES}, got {line!r}.")
+    room = d.room if d.room != "unknown" else "unknown room"
+    objects = d.objects[:MAX_OBJECTS]
+    if line == "plain":
+        return prompts.PLANNER_CANDIDATE.format(direction=d.direction, objects=", ".join(objects) or "nothing",
+                                                room=room, visited=visited)
+    if what and what in d.object_depth:
+        name = next((o for o in d.objects if o == what or o.endswith(" " + what)), what)  # colour-qualified
+        objects = ([prompts.PLANNER_OBJECT_DEPTH.format(name=name, d=d.object_depth[what])]
+                   + [o for o in d.objects if o != name][:MAX_OBJECTS - 1])
+    return prompts.PLANNER_CANDIDATE_FAR.format(direction=d.direction, distance=d.distance,
+                                                objects=", ".join(objects) or "nothing", room=room, visited=visited)
 
 
 def here_text(room: str, object_depth: dict[str, float], limit: int = 4) -> str:
