@@ -39,46 +39,10 @@ from agents.cog_ga.llm.embedded import PROMPT_SETTINGS
 from agents.cog_ga.prompts import STOP_LINES
 from scripts.planner_collect import add_parser as add_collect_parser
 from scripts.planner_collect import candidate_line_of, collect
+from scripts.planner_labels import progress_target, success_label
 from scripts.planner_layers import lower_states, top_logits, top_scores
 
 SHIP_DIR = Path(__file__).resolve().parents[1] / "agents" / "cog_ga" / "data" / "planner_adapter"
-
-
-def progress_target(row: dict, order: list[int], tau: float) -> list[float] | None:
-    """A soft target over the options (in ``order``) crediting every move as good as the teacher's.
-
-    Where the teacher moves to the candidate nearest the goal, each move option k gets weight
-    ``exp(-(d_k - d_best) / tau)`` (d = the goal's geodesic after it; STOP 0), normalised: two
-    candidates ending equally near the goal are equally right, which a one-hot label on the
-    teacher's pick calls a mistake. None (use the teacher's one-hot label) where the row has no
-    distances, the teacher stops, or it explores out of a dead end (not the nearest candidate).
-    """
-    dist = row.get("distances")
-    teacher = int(row["teacher"])
-    if not dist or teacher == 0 or tau <= 0:
-        return None
-    best = min((d for d in dist[1:] if d is not None), default=None)
-    if best is None or dist[teacher] is None or dist[teacher] > best + 1e-6:
-        return None
-    w = [0.0 if i == 0 or dist[i] is None else float(np.exp(-(dist[i] - best) / tau)) for i in range(len(dist))]
-    w = [w[i] for i in order]
-    total = sum(w)
-    return [x / total for x in w]
-
-
-def success_label(row: dict, within: float) -> dict:
-    """The row with the teacher's STOP line moved out to ``within`` metres of the goal.
-
-    The env's teacher stops only within 1.0 m of the goal (``ORACLE_STOP_DISTANCE``) and keeps
-    moving between 1 and 3 m, where a STOP already succeeds (``success_distance`` 3.0 m): a student
-    imitating it learns to walk through the goal region. With ``within`` > 0, a row collected with
-    distances whose goal geodesic where the agent stands (``distances[0]``) is below ``within`` is
-    labelled STOP. Rows without distances, and ``within`` 0, keep the teacher's label.
-    """
-    dist = row.get("distances")
-    if within <= 0 or not dist or dist[0] is None or dist[0] >= within or int(row["teacher"]) == 0:
-        return row
-    return dict(row, teacher=0)
 
 
 # ---------------------------------------------------------------------------------- training
@@ -148,7 +112,10 @@ def build_cache(args, backend, rows: list[dict], cache_dir: Path) -> list[dict]:
 
     cache_dir.mkdir(parents=True, exist_ok=True)
     examples, t0 = [], time.time()
+    mine, parts = getattr(args, "cache_part", None) or (0, 1)
     for c in range((len(rows) + CHUNK - 1) // CHUNK):
+        if c % parts != mine:  # --cache-part: another process builds this chunk
+            continue
         part = rows[c * CHUNK:(c + 1) * CHUNK]
         path = cache_dir / f"{_chunk_key(args, part)}.safetensors"
         encoded = [[_encode(args, backend, row, v) for v in range(args.views)] for row in part]
@@ -254,6 +221,9 @@ def train(args) -> int:
         print(f"train_planner: --layers must be 1-{n_layers}, got {args.layers}.", file=sys.stderr)
         return 2
     examples = build_cache(args, backend, rows, work / "cache")
+    if args.cache_part:
+        print(f"train_planner: cache part {args.cache_part[0]}/{args.cache_part[1]} built; run without --cache-part to train.")
+        return 0
     held_out = range(args.holdout_from, args.holdout_to)
     held = [e for e in examples if e["episode_index"] in held_out and e["view"] == 0]
     examples = [e for e in examples if e["episode_index"] not in held_out and e["episode_index"] >= args.train_from]
@@ -415,6 +385,17 @@ def _add_stop_within(parser) -> None:
                              "env's teacher stops within 1.0 m, success is within 3.0 m; 0: the teacher's label)")
 
 
+def _part(text: str) -> tuple[int, int]:
+    """'1/2' -> (1, 2), for ``--cache-part``."""
+    try:
+        i, n = (int(x) for x in text.split("/"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected I/N such as 0/2, got {text!r}") from None
+    if not 0 <= i < n:
+        raise argparse.ArgumentTypeError(f"I must be 0 to N-1 in I/N, got {text!r}")
+    return i, n
+
+
 def main(argv: list[str] | None = None) -> int:
     """Sub-commands collect / train / calibrate / eval / ship."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -450,6 +431,8 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--train-from", type=int, default=0,
                    help="train only on rows of episodes from this index (the rest stay cached, e.g. a fine-tune "
                         "on the rows collected with distances)")
+    t.add_argument("--cache-part", type=_part, default=None, metavar="I/N",
+                   help="only build the lower-layer cache's chunks I, I+N, ... and exit (N processes in parallel)")
     t.add_argument("--save-every", type=int, default=50)
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--threads", type=int, default=1, help="torch threads (1 on a shared CPU)")

@@ -118,6 +118,21 @@ def test_collect_labels_train_steps_with_the_teacher(tmp_path):
     assert len(out.read_text().splitlines()) == len(rows)  # resumed: the episode is not collected twice
 
 
+def test_cache_parts_split_the_lower_layer_cache_between_processes(tmp_path, monkeypatch, capsys):
+    data = tmp_path / "rows.jsonl"
+    data.write_text("\n".join(json.dumps(dict(ROW, t=t)) for t in range(3)) + "\n")
+    monkeypatch.setattr(train_planner, "CHUNK", 1)
+    base = ["train", "--data", str(data), "--work", str(tmp_path / "w"), "--layers", "1"]
+    assert train_planner.main(base + ["--cache-part", "0/2"]) == 0
+    assert len(list((tmp_path / "w" / "cache").iterdir())) == 2  # chunks 0 and 2
+    assert not (tmp_path / "w" / "adapter").exists()  # nothing trained
+    assert train_planner.main(base + ["--cache-part", "1/2"]) == 0
+    assert len(list((tmp_path / "w" / "cache").iterdir())) == 3
+    with pytest.raises(SystemExit):
+        train_planner.main(base + ["--cache-part", "2/2"])
+    assert "I must be 0 to N-1" in capsys.readouterr().err
+
+
 def test_training_refuses_rows_of_two_candidate_line_formats(tmp_path, capsys):
     data = tmp_path / "rows.jsonl"
     data.write_text(json.dumps(ROW) + "\n" + json.dumps(dict(ROW, t=1, candidate_line="distance")) + "\n")
