@@ -110,13 +110,13 @@ def test_stop_line_says_the_step_when_the_adapter_was_trained_so(env, tmp_path):
 
 def test_candidate_line_with_distances(env, tmp_path):
     """'distance' lines say the waypoint's metres and put the step's target object, with its depth,
-    first; an adapter whose prompt.json says so gets them (auto); the shipped one the plain line."""
+    first; an adapter whose prompt.json says so gets them (auto), the scripted backend the plain line."""
     import re
     import shutil
 
     from agents.cog_ga.agent import CogGAAgent
     from agents.cog_ga.describer import WaypointDescription
-    from agents.cog_ga.llm.embedded import ADAPTER_DIR
+    from agents.cog_ga.llm.embedded import ADAPTER_DIR, adapter_prompt
     from agents.cog_ga.planner_llm import candidate_text
 
     d = WaypointDescription(0, 0.3, 2.14, "Left Front", ["red sofa", "tv", "lamp", "white coffee table"],
@@ -131,7 +131,9 @@ def test_candidate_line_with_distances(env, tmp_path):
     shutil.copytree(ADAPTER_DIR, trained)
     (trained / "prompt.json").write_text(json.dumps({"stop_line": "place", "candidate_line": "distance"}))
     assert CogGAAgent(llm="embedded", adapter=str(trained), embedder="hash", cache=None, memory=None).candidate_line == "distance"
-    assert CogGAAgent(llm="embedded", embedder="hash", cache=None, memory=None).candidate_line == "plain"
+    shipped = adapter_prompt(ADAPTER_DIR).get("candidate_line", "plain")  # as the shipped adapter was trained
+    assert CogGAAgent(llm="embedded", embedder="hash", cache=None, memory=None).candidate_line == shipped
+    assert CogGAAgent(**FAST).candidate_line == "plain"  # not the embedded model: the plain line
     far = _first_prompt(env, candidate_line="distance")
     assert all(re.match(r"In [A-Za-z ]+ \d+\.\d m, See ", o) for o in far["options"][1:])
     assert not any(re.match(r"In [A-Za-z ]+ \d", o) for o in _first_prompt(env)["options"][1:])
