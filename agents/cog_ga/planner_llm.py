@@ -65,17 +65,15 @@ def candidate_text(d: WaypointDescription, visited: str = "", what: str = "", li
     'In Left Front 2.1 m, See red sofa 2.4 m, tv, lamp, Is living room'. No threshold is applied."""
     if line not in prompts.CANDIDATE_LINES:
         raise ValueError(f"candidate line must be one of {prompts.CANDIDATE_LINES}, got {line!r}.")
-    room = d.room if d.room != "unknown" else "unknown room"
-    objects = d.objects[:MAX_OBJECTS]
-    if line == "plain":
-        return prompts.PLANNER_CANDIDATE.format(direction=d.direction, objects=", ".join(objects) or "nothing",
-                                                room=room, visited=visited)
-    if what and what in d.object_depth:
-        name = next((o for o in d.objects if o == what or o.endswith(" " + what)), what)  # colour-qualified
-        objects = ([prompts.PLANNER_OBJECT_DEPTH.format(name=name, d=d.object_depth[what])]
-                   + [o for o in d.objects if o != name][:MAX_OBJECTS - 1])
-    return prompts.PLANNER_CANDIDATE_FAR.format(direction=d.direction, distance=d.distance,
-                                                objects=", ".join(objects) or "nothing", room=room, visited=visited)
+    objects, distance = d.objects[:MAX_OBJECTS], ""
+    if line == "distance":
+        distance = prompts.PLANNER_DISTANCE.format(d=d.distance)
+        if what and what in d.object_depth:
+            name = next((o for o in d.objects if o == what or o.endswith(" " + what)), what)  # colour-qualified
+            objects = ([prompts.PLANNER_OBJECT_DEPTH.format(name=name, d=d.object_depth[what])]
+                       + [o for o in d.objects if o != name][:MAX_OBJECTS - 1])
+    return prompts.PLANNER_CANDIDATE.format(direction=d.direction, distance=distance, objects=", ".join(objects) or "nothing",
+                                            room=d.room if d.room != "unknown" else "unknown room", visited=visited)
 
 
 def here_text(room: str, object_depth: dict[str, float], limit: int = 4) -> str:

@@ -61,11 +61,11 @@ PLANNER_STOP_LAST = "last step, "
 STOP_LINES = ("place", "step")
 PLANNER_TARGET_SEEN = "the {what} {d:.1f} m away"
 PLANNER_TARGET_UNSEEN = "no {what} in sight"
-PLANNER_CANDIDATE = "In {direction}, See {objects}, Is {room}{visited}"
+PLANNER_CANDIDATE = "In {direction}{distance}, See {objects}, Is {room}{visited}"
 # with an adapter trained so (its prompt.json says "candidate_line": "distance"), each candidate also
 # says how far its waypoint is and, when the step's target object is in that direction, its depth
 # first: "In Left Front 2.1 m, See fridge 2.4 m, stove, sink, Is kitchen"
-PLANNER_CANDIDATE_FAR = "In {direction} {distance:.1f} m, See {objects}, Is {room}{visited}"
+PLANNER_DISTANCE = " {d:.1f} m"
 PLANNER_OBJECT_DEPTH = "{name} {d:.1f} m"
 CANDIDATE_LINES = ("plain", "distance")
 PLANNER_VISITED = " (visited)"
