@@ -274,7 +274,7 @@ def train(args) -> int:
         return args.lr * (step / warm if step < warm else 1.0 - 0.9 * (step - warm) / max(1, steps_total - warm))
 
     model.train()
-    t0, acc, right = time.time(), 0, 0
+    t0, acc, right, window = time.time(), 0, 0, 0  # window: examples since the last report
     while state["seen"] < total:
         e = examples[int(order[state["seen"]])]
         logits = _answer_logits(model, e, args, head)
@@ -288,6 +288,7 @@ def train(args) -> int:
         loss.backward()
         acc += 1
         right += int(int(logits.argmax()) == e["teacher"])
+        window += 1
         state["seen"] += 1
         state["tokens"] += int(e["h"].shape[0])
         state["losses"].append(round(float(loss.detach()) * args.accumulate, 4))
@@ -315,12 +316,12 @@ def train(args) -> int:
             tmp = work / "progress.json.partial"
             tmp.write_text(json.dumps(state))
             tmp.replace(work / "progress.json")
-            recent = state["losses"][-args.save_every:]
+            recent = state["losses"][-window:]  # this report's examples (the last window may be short)
             print(f"seen {state['seen']}/{total} examples, {state['tokens']} tokens, {state['seconds']:.0f} s, "
-                  f"loss {np.mean(recent):.3f}, train acc {right / max(1, len(recent)):.2f}, "
+                  f"loss {np.mean(recent):.3f}, train acc {right / window:.2f}, "
                   f"held-out ({len(held)} rows) acc {held_stats['acc']:.3f} good {held_stats['good']:.3f}, STOP recall "
                   f"{held_stats['stop_recall']:.2f} precision {held_stats['stop_precision']:.2f}", flush=True)
-            right = 0
+            right = window = 0
     print(json.dumps({"examples": len(examples), "heldout_rows": len(held), "epochs": args.epochs,
                       "seen": state["seen"], "tokens": state["tokens"], "seconds": round(state["seconds"], 1),
                       "adapter": str(adapter_dir)}))
