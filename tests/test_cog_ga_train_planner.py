@@ -277,24 +277,26 @@ def test_score_mode_without_a_head_is_refused():
 
 
 def test_init_widens_a_narrower_adapter_to_the_same_model():
-    """`train --layers 6 --init <the shipped 4-layer adapter>`: the six top layers adapted, the
+    """`train --layers N+2 --init <the shipped N-layer adapter>`: the N+2 top layers adapted, the
     model's output unchanged until training moves it; an adapter below the top layers is refused."""
     import torch
 
     shipped = Path(train_planner.SHIP_DIR)
+    have = json.loads((shipped / "adapter_config.json").read_text())["layers_to_transform"]
+    n, top = len(have), max(have) + 1
     ids = torch.tensor([list(range(100, 120))])
-    narrow = train_planner.init_model(train_planner._backend().model, shipped, 4)
-    wide = train_planner.init_model(train_planner._backend().model, shipped, 6)
-    assert wide.peft_config["default"].layers_to_transform == [24, 25, 26, 27, 28, 29]
-    assert any("layers.24.self_attn.q_proj.lora_A" in n for n, _ in wide.named_parameters())
+    narrow = train_planner.init_model(train_planner._backend().model, shipped, n)
+    wide = train_planner.init_model(train_planner._backend().model, shipped, n + 2)
+    assert wide.peft_config["default"].layers_to_transform == list(range(top - n - 2, top))
+    assert any(f"layers.{top - n - 2}.self_attn.q_proj.lora_A" in name for name, _ in wide.named_parameters())
     assert narrow.training and wide.training  # both trainable; compared without LoRA dropout
     narrow.eval()
     wide.eval()
     with torch.no_grad():
         assert torch.allclose(narrow(ids).logits, wide(ids).logits, atol=1e-5)
         assert not torch.allclose(wide(ids).logits, _bare_logits(ids), atol=1e-3)  # the adapter is in it
-    with pytest.raises(ValueError, match="pass --layers 4 or more"):
-        train_planner.init_model(train_planner._backend().model, shipped, 2)
+    with pytest.raises(ValueError, match=f"pass --layers {n} or more"):
+        train_planner.init_model(train_planner._backend().model, shipped, n - 2)
 
 
 def _bare_logits(ids):
