@@ -328,6 +328,44 @@ def test_killed_parent_leaves_no_workers(tmp_path) -> None:
     assert not [p for p in children if _alive(p)]
 
 
+def test_pool_workers_ignore_sigint_from_their_first_instruction() -> None:
+    """A worker still importing the package when Ctrl-C lands printed a KeyboardInterrupt
+    traceback (CI, a loaded machine): workers start with SIGINT ignored, not caught."""
+    import multiprocessing as mp
+
+    from agents.runner.backends import _sigint_ignored_by_children
+
+    def masks(pid: int) -> tuple[int, int]:
+        with open(f"/proc/{pid}/status") as f:
+            rows = dict(line.split(":", 1) for line in f)
+        return int(rows["SigIgn"], 16), int(rows["SigCgt"], 16)
+
+    bit = 1 << (signal.SIGINT - 1)
+    ctx = mp.get_context("spawn")
+    seen = {}
+    outer = signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a terminal, even under `make &`
+    for guarded in (False, True):
+        proc = ctx.Process(target=time.sleep, args=(20,), daemon=True)
+        if guarded:
+            with _sigint_ignored_by_children():
+                proc.start()
+        else:
+            proc.start()
+        try:
+            deadline = time.time() + 20
+            while time.time() < deadline and not any(m & bit for m in masks(proc.pid)):
+                time.sleep(0.02)  # until the child's Python has set up its SIGINT disposition
+            seen[guarded] = masks(proc.pid)
+        finally:
+            proc.kill()
+            proc.join(5)
+    restored = signal.getsignal(signal.SIGINT)
+    signal.signal(signal.SIGINT, outer)
+    assert seen[True][0] & bit and not seen[True][1] & bit  # ignored, never caught
+    assert seen[False][1] & bit  # the control: a plain spawn catches it (KeyboardInterrupt)
+    assert restored is signal.default_int_handler  # the parent's own Ctrl-C handling is back
+
+
 def test_ctrl_c_ends_a_pooled_run_at_once_and_it_resumes(tmp_path) -> None:
     """SIGINT to the process group (a terminal's Ctrl-C) of a --workers 2 run: exit 130 within
     seconds with one line, no worker left, every saved line whole, and the rerun completes."""

@@ -142,13 +142,32 @@ def _child_environ(values: dict):
                 os.environ[k] = v
 
 
+@contextmanager
+def _sigint_ignored_by_children():
+    """Start processes with SIGINT ignored from their first instruction.
+
+    A spawned child imports the package before ``process_main`` can ignore SIGINT; a Ctrl-C
+    in that window printed the child's KeyboardInterrupt traceback. An ignored disposition
+    survives exec and Python keeps it, so the child never sees the signal. The parent ignores
+    it too for the few milliseconds the start takes (a Ctrl-C inside them is lost: press again).
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
 class _Slot:
     """One child process and the episode it is running."""
 
     def __init__(self, ctx, spec: WorkerSpec) -> None:
         self.conn, child = ctx.Pipe()
         self.proc = ctx.Process(target=process_main, args=(child, spec, os.getpid()), daemon=True)
-        with _child_environ(CHILD_ENVIRON):
+        with _child_environ(CHILD_ENVIRON), _sigint_ignored_by_children():
             self.proc.start()
         child.close()
         self.ready = False
