@@ -330,7 +330,8 @@ def test_killed_parent_leaves_no_workers(tmp_path) -> None:
 
 def test_pool_workers_ignore_sigint_from_their_first_instruction() -> None:
     """A worker still importing the package when Ctrl-C lands printed a KeyboardInterrupt
-    traceback (CI, a loaded machine): workers start with SIGINT ignored, not caught."""
+    traceback (CI, a loaded machine): workers start with SIGINT ignored, not caught, and the
+    child's Python keeps it ignored once it has started."""
     import multiprocessing as mp
 
     from agents.runner.backends import _sigint_ignored_by_children
@@ -340,29 +341,38 @@ def test_pool_workers_ignore_sigint_from_their_first_instruction() -> None:
             rows = dict(line.split(":", 1) for line in f)
         return int(rows["SigIgn"], 16), int(rows["SigCgt"], 16)
 
+    def child_python_ignores() -> bool:  # read by the child's own Python, after its start-up
+        code = "import signal; print(signal.getsignal(signal.SIGINT) is signal.SIG_IGN)"
+        return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip() == "True"
+
     bit = 1 << (signal.SIGINT - 1)
     ctx = mp.get_context("spawn")
-    seen = {}
+    seen, kept = {}, {}
     outer = signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a terminal, even under `make &`
-    for guarded in (False, True):
-        proc = ctx.Process(target=time.sleep, args=(20,), daemon=True)
-        if guarded:
-            with _sigint_ignored_by_children():
+    try:
+        for guarded in (False, True):
+            proc = ctx.Process(target=time.sleep, args=(20,), daemon=True)
+            if guarded:
+                with _sigint_ignored_by_children():
+                    proc.start()
+                    kept[guarded] = child_python_ignores()
+            else:
                 proc.start()
-        else:
-            proc.start()
-        try:
-            deadline = time.time() + 20
-            while time.time() < deadline and not any(m & bit for m in masks(proc.pid)):
-                time.sleep(0.02)  # until the child's Python has set up its SIGINT disposition
-            seen[guarded] = masks(proc.pid)
-        finally:
-            proc.kill()
-            proc.join(5)
-    restored = signal.getsignal(signal.SIGINT)
-    signal.signal(signal.SIGINT, outer)
-    assert seen[True][0] & bit and not seen[True][1] & bit  # ignored, never caught
-    assert seen[False][1] & bit  # the control: a plain spawn catches it (KeyboardInterrupt)
+                kept[guarded] = child_python_ignores()
+            try:
+                deadline = time.time() + 20
+                while time.time() < deadline and not any(m & bit for m in masks(proc.pid)):
+                    time.sleep(0.02)  # until the child has a SIGINT disposition of its own
+                seen[guarded] = masks(proc.pid)
+            finally:
+                proc.kill()
+                proc.join(5)
+        restored = signal.getsignal(signal.SIGINT)
+    finally:
+        signal.signal(signal.SIGINT, outer)
+    assert seen[True][0] & bit and not seen[True][1] & bit  # ignored from the start, never caught
+    assert kept[True]  # and a child's Python does not replace the inherited SIG_IGN with its own handler
+    assert seen[False][1] & bit and not kept[False]  # the control: a plain start catches it (KeyboardInterrupt)
     assert restored is signal.default_int_handler  # the parent's own Ctrl-C handling is back
 
 
