@@ -25,9 +25,16 @@ def collect(args) -> int:
     from agents.cog_ga.agent import CogGAAgent
     from agents.cog_ga.planner_llm import option_of_action
 
-    if args.split != "train":
-        print(f"train_planner: the teacher's labels are privileged; collect on 'train', not {args.split!r}.",
-              file=sys.stderr)
+    from vlnce_gym.episodes.splits import parse_split
+
+    try:
+        base = parse_split(args.split)[0]
+    except ValueError as err:
+        print(f"train_planner: {err}", file=sys.stderr)
+        return 2
+    if base != "train":  # 'train@v1' is the same routes worded by generator version 1
+        print(f"train_planner: the teacher's labels are privileged; collect on 'train' (or 'train@v1', "
+              f"'train@v2'), not {args.split!r}.", file=sys.stderr)
         return 2
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -63,7 +70,7 @@ def collect(args) -> int:
                 action = teacher if rng.random() < args.beta else decision.action
                 agree += int(decision.action == teacher)
                 if t_opt is not None:
-                    rows.append({"episode_index": index, "t": agent._t, "instruction": inputs.instruction,
+                    rows.append({"episode_index": index, "split": args.split, "t": agent._t, "instruction": inputs.instruction,
                                  "sub_text": inputs.sub_text, "sub_raw": inputs.sub.text,
                                  "guidance": inputs.sub.guidance(), "step": inputs.step, "steps": inputs.steps,
                                  "is_last": inputs.sub.is_last, "here": inputs.here, "history": inputs.history,
@@ -92,7 +99,8 @@ def add_parser(sub) -> None:
     from agents.cog_ga.prompts import CANDIDATE_LINES
 
     c = sub.add_parser("collect")
-    c.add_argument("--split", default="train")
+    c.add_argument("--split", default="train",
+                   help="'train', or 'train@v1' / 'train@v2' for the same routes in another generator wording")
     c.add_argument("--start", type=int, default=0)
     c.add_argument("--episodes", type=int, default=100)
     c.add_argument("--policy", choices=("rules", "model"), default="rules")

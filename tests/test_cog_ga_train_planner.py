@@ -144,6 +144,26 @@ def test_training_refuses_rows_of_two_candidate_line_formats(tmp_path, capsys):
 def test_collect_refuses_validation_splits(capsys):
     assert train_planner.main(["collect", "--split", "val_unseen", "--out", "/tmp/never.jsonl"]) == 2
     assert "train" in capsys.readouterr().err
+    assert train_planner.main(["collect", "--split", "val_unseen@v1", "--out", "/tmp/never.jsonl"]) == 2
+    assert "not 'val_unseen@v1'" in capsys.readouterr().err  # another wording is still validation
+    assert train_planner.main(["collect", "--split", "train@v9", "--out", "/tmp/never.jsonl"]) == 2
+    assert "unknown generator version 'v9'" in capsys.readouterr().err
+
+
+def test_collect_rows_carry_their_split_in_another_wording(tmp_path):
+    out = tmp_path / "rows.jsonl"
+    args = ["collect", "--split", "train@v1", "--episodes", "1", "--policy", "rules", "--beta", "1.0",
+            "--resolution", "32", "--out", str(out), "--quiet"]
+    assert train_planner.main(args) == 0
+    rows = [json.loads(line) for line in out.read_text().splitlines()]
+    assert rows and {r["split"] for r in rows} == {"train@v1"}
+    import vlnce_gym  # noqa: F401  (the split's own text for episode 0)
+    import gymnasium as gym
+
+    env = gym.make("VLNCE-Waypoint-v0", split="train@v1", resolution=32)
+    obs, _ = env.reset(options={"episode_index": 0})
+    env.close()
+    assert rows[0]["instruction"] == obs["instruction"]
 
 
 @pytest.mark.slow
