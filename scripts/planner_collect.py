@@ -40,7 +40,14 @@ def collect(args) -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     done = set()
     if out.exists():
-        done = {json.loads(line)["episode_index"] for line in out.read_text().splitlines() if line.strip()}
+        old = [json.loads(line) for line in out.read_text().splitlines() if line.strip()]
+        other = {r.get("split", "train") for r in old} - {args.split}  # rows before the key: plain 'train'
+        if any(parse_split(o) != parse_split(args.split) for o in other):
+            # resuming goes by episode index, so another wording's rows would skip these episodes
+            print(f"train_planner: {out} holds rows of split {sorted(other)}, not {args.split!r}; "
+                  "give each split its own --out.", file=sys.stderr)
+            return 2
+        done = {r["episode_index"] for r in old}
     env = gym.make("VLNCE-Waypoint-v0", split=args.split, resolution=args.resolution, teacher=True)
     agent = CogGAAgent(llm="embedded" if args.policy == "model" else "scripted", planner="model",
                        adapter=args.adapter if args.policy == "model" else None, cache=None, trace=False,
@@ -70,7 +77,8 @@ def collect(args) -> int:
                 action = teacher if rng.random() < args.beta else decision.action
                 agree += int(decision.action == teacher)
                 if t_opt is not None:
-                    rows.append({"episode_index": index, "split": args.split, "t": agent._t, "instruction": inputs.instruction,
+                    rows.append({"episode_index": index, "split": args.split, "t": agent._t,
+                                 "instruction": inputs.instruction,
                                  "sub_text": inputs.sub_text, "sub_raw": inputs.sub.text,
                                  "guidance": inputs.sub.guidance(), "step": inputs.step, "steps": inputs.steps,
                                  "is_last": inputs.sub.is_last, "here": inputs.here, "history": inputs.history,

@@ -164,6 +164,10 @@ def test_collect_rows_carry_their_split_in_another_wording(tmp_path):
     obs, _ = env.reset(options={"episode_index": 0})
     env.close()
     assert rows[0]["instruction"] == obs["instruction"]
+    # resuming into the same file in another wording would skip its episodes by index: refused
+    assert train_planner.main([a if a != "train@v1" else "train@v2" for a in args]) == 2
+    assert train_planner.main(args) == 0  # the same split resumes (episode 0 is done)
+    assert len(out.read_text().splitlines()) == len(rows)
 
 
 @pytest.mark.slow
