@@ -9,6 +9,10 @@ The ablations are of the LLM planner (agent ``cog-ga``) and change what the LLM 
 rationalization = the raw sub-instruction (``--agent cog-ga-rules`` ablates the rules baseline).
 
 Each variant's episodes land in OUT/<variant>/ (resumable); the table goes to OUT/ablation.md.
+By default every variant runs the shipped adapter (trained with random section dropout); with
+``--variant-adapters '{"rationalization": "runs/planner/rat/adapter"}'`` a variant runs the
+adapter trained on its own ablated prompt (``train_planner train --ablate rationalization``),
+and ``--variants full,rationalization`` runs only those rows.
 """
 
 from __future__ import annotations
@@ -24,6 +28,25 @@ VARIANTS: dict[str, dict] = {
     "(-) rationalization": {"rationalization": False},
     "(-) cognitive map": {"cognitive_map": False},
 }
+KEYS = dict(zip(("full", "reflection", "rationalization", "cognitive_map"), VARIANTS))  # short name -> row
+
+
+def variant_plan(variants: str, variant_adapters: str) -> list[tuple[str, dict]]:
+    """(row name, agent kwargs) of each variant to run, from ``--variants`` and ``--variant-adapters``."""
+    names = [v.strip() for v in variants.split(",") if v.strip()] if variants else list(KEYS)
+    adapters = json.loads(variant_adapters or "{}")
+    for key in [*names, *adapters]:
+        if key not in KEYS:
+            raise ValueError(f"unknown variant {key!r}; use one of {sorted(KEYS)}.")
+    plan = []
+    for key in names:
+        kw = dict(VARIANTS[KEYS[key]])
+        name = KEYS[key]
+        if key in adapters:
+            kw["adapter"] = adapters[key]
+            name += " [own adapter]" if key != "full" else ""
+        plan.append((name, kw))
+    return plan
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
@@ -37,6 +60,11 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--out", default="runs/ablation")
     p.add_argument("--agent-kwargs", default="{}", help="JSON kwargs shared by every variant")
     p.add_argument("--agent", default="cog-ga", help="the agent whose components are ablated")
+    p.add_argument("--variants", default="", help="comma-separated subset of full,reflection,rationalization,"
+                                                  "cognitive_map (default: all)")
+    p.add_argument("--variant-adapters", default="{}",
+                   help='JSON {variant: adapter folder}: that variant runs its own adapter, e.g. one trained '
+                        'with `train_planner train --ablate rationalization`')
     p.add_argument("--no-rules", action="store_true", help="skip the cog-ga-rules baseline row")
     p.add_argument("--no-random", action="store_true", help="skip the random-agent row")
     p.add_argument("--quiet", action="store_true")
@@ -74,9 +102,14 @@ def main(argv: list[str] | None = None) -> int:
     shared = dict(json.loads(args.agent_kwargs), llm=args.llm)
     env = {"sensor": {"width": args.resolution, "height": args.resolution}}
     out = Path(args.out)
+    try:
+        plan = variant_plan(args.variants, args.variant_adapters)
+    except ValueError as e:
+        print(f"cog_ga_ablation: {e}", file=sys.stderr)
+        return 2
     rows = []
-    for name, kw in VARIANTS.items():
-        folder = out / name.strip("()- ").replace(" ", "_").replace("(", "").replace(")", "")
+    for name, kw in plan:
+        folder = out / name.replace(" [own adapter]", "_own").strip("()- ").replace(" ", "_").replace("(", "").replace(")", "")
         label = name if args.agent == "cog-ga" else f"{name} [{args.agent}]"
         rows.append((label, evaluate(args.agent, folder, args.split, args.episodes, args.workers, env,
                                      dict(shared, **kw), progress=not args.quiet), cache_hits_per_step(folder)))

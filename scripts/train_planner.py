@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from agents.cog_ga.llm.embedded import PROMPT_SETTINGS
-from agents.cog_ga.prompts import STOP_LINES
+from agents.cog_ga.prompts import ABLATIONS, STOP_LINES
 from scripts.planner_collect import add_parser as add_collect_parser
 from scripts.planner_collect import candidate_line_of, collect
 from scripts.planner_labels import progress_target, success_label
@@ -47,7 +47,8 @@ SHIP_DIR = Path(__file__).resolve().parents[1] / "agents" / "cog_ga" / "data" / 
 
 # ---------------------------------------------------------------------------------- training
 def render(row: dict, rng: np.random.Generator | None = None, dropout: float = 0.0,
-           shuffle: float = 0.0, with_order: bool = False, stop_line: str = "place") -> tuple:
+           shuffle: float = 0.0, with_order: bool = False, stop_line: str = "place",
+           ablate: str | None = None) -> tuple:
     """(prompt, options, teacher option) of a collected step, as the agent renders it (and, with
     ``with_order``, the row's option index shown at each position). ``stop_line="step"``: the
     STOP option also says which step ("STOP: step 2 of 3, Is ..."), as the agent with such an
@@ -57,13 +58,21 @@ def render(row: dict, rng: np.random.Generator | None = None, dropout: float = 0
     stay in distribution; the raw sub-instruction replaces the rationalized one with
     ``dropout / 2``), and with probability ``shuffle`` the candidate lines are put in a random
     order (STOP stays option 0), so the answer has to come from what the lines say, not where.
+    ``ablate`` (one of ABLATIONS) leaves that component out of every rendering, as the ablated
+    agent's prompt does: "cognitive_map" no chains and no "visited", "reflection" no memories,
+    "rationalization" the raw sub-instruction.
     """
     from agents.cog_ga import prompts
 
-    def keep(value):
-        return None if value is None or (rng is not None and rng.random() < dropout) else value
+    if ablate not in (None, *ABLATIONS):
+        raise ValueError(f"ablate must be one of {ABLATIONS} or None, got {ablate!r}.")
 
-    history, observations = keep(row["history"]), keep(row["observations"])
+    def keep(value, component: str):  # (the draws as before ``ablate``: cached states stay valid)
+        if value is None or (rng is not None and rng.random() < dropout):
+            return None
+        return None if ablate == component else value
+
+    history, observations = keep(row["history"], "cognitive_map"), keep(row["observations"], "cognitive_map")
     options, teacher = list(row["options"]), int(row["teacher"])
     if stop_line == "step":
         options[0] = prompts.stop_with_step(options[0], int(row["step"]), int(row["steps"]))
@@ -74,9 +83,11 @@ def render(row: dict, rng: np.random.Generator | None = None, dropout: float = 0
         order = [0] + [int(i) + 1 for i in rng.permutation(len(options) - 1)]
         options = [options[i] for i in order]
         teacher = order.index(teacher)
-    sub = row["sub_raw"] if rng is not None and rng.random() < dropout / 2 else row["sub_text"]
+    raw = (rng is not None and rng.random() < dropout / 2) or ablate == "rationalization"
+    sub = row["sub_raw"] if raw else row["sub_text"]
     prompt = prompts.planner_prompt(row["instruction"], sub, row["guidance"], row["step"], row["steps"],
-                                    row["is_last"], row["here"], history, observations, keep(row["memories"]))
+                                    row["is_last"], row["here"], history, observations,
+                                    keep(row["memories"], "reflection"))
     return (prompt, options, teacher, order) if with_order else (prompt, options, teacher)
 
 
@@ -102,6 +113,8 @@ def _chunk_key(args, part: list[dict]) -> str:
                 "views": args.views}
     if getattr(args, "stop_line", "place") != "place":  # (the first runs' keys stay as they were)
         settings["stop_line"] = args.stop_line
+    if getattr(args, "ablate", None):
+        settings["ablate"] = args.ablate
     return hashlib.sha1(json.dumps([settings, part], sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -141,7 +154,8 @@ def _encode(args, backend, row: dict, view: int) -> dict:
     rng = np.random.default_rng([args.seed, row["episode_index"], row["t"], view])
     row = success_label(row, getattr(args, "stop_within", 0.0))  # after the cache key: the states do not change
     prompt, options, teacher, order = render(row, rng, args.section_dropout, args.shuffle, with_order=True,
-                                             stop_line=getattr(args, "stop_line", "place"))
+                                             stop_line=getattr(args, "stop_line", "place"),
+                                             ablate=getattr(args, "ablate", None))
     ids, positions = backend.option_positions(prompt, options)
     return {"ids": ids, "answers": backend.option_number_tokens(len(options)), "positions": positions,
             "teacher": teacher, "target": progress_target(row, order, getattr(args, "tau", 0.0))}
@@ -209,6 +223,8 @@ def train(args) -> int:
         return 2
     try:
         prompt_settings = {"stop_line": args.stop_line, "candidate_line": candidate_line_of(rows)}
+        if args.ablate:  # the agent refuses to run this adapter with the component on
+            prompt_settings["ablate"] = args.ablate
     except ValueError as e:
         print(f"train_planner: {e}", file=sys.stderr)
         return 2
@@ -275,7 +291,8 @@ def train(args) -> int:
 
     model.train()
     t0, acc, right, window = time.time(), 0, 0, 0  # window: examples since the last report
-    while state["seen"] < total:
+    stop_at = min(total, args.stop_at or total)
+    while state["seen"] < stop_at:
         e = examples[int(order[state["seen"]])]
         logits = _answer_logits(model, e, args, head)
         if e.get("target") is not None:  # --tau: every move as good as the teacher's is right
@@ -299,7 +316,7 @@ def train(args) -> int:
             opt.step()
             opt.zero_grad()
             acc = 0
-        if state["seen"] % args.save_every == 0 or state["seen"] == total:
+        if state["seen"] % args.save_every == 0 or state["seen"] in (total, stop_at):
             model.eval()
             held_stats = _heldout(model, held, args, head)
             model.train()
@@ -380,7 +397,11 @@ def ship(args) -> int:
 
 
 def _add_stop_within(parser) -> None:
-    """``--stop-within``, shared by ``train`` and ``calibrate`` (calibrate must label as training did)."""
+    """``--stop-within`` and ``--ablate``, shared by ``train`` and ``calibrate`` (calibrate must
+    label and render as training did)."""
+    parser.add_argument("--ablate", choices=ABLATIONS, default=None,
+                        help="train (or calibrate) the ablated agent's planner: this component is left out of "
+                             "every prompt, as the agent run with it off renders it (saved in prompt.json)")
     parser.add_argument("--stop-within", type=float, default=0.0,
                         help="metres: label STOP where the goal is nearer than this (rows with distances; the "
                              "env's teacher stops within 1.0 m, success is within 3.0 m; 0: the teacher's label)")
@@ -435,6 +456,9 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--cache-part", type=_part, default=None, metavar="I/N",
                    help="only build the lower-layer cache's chunks I, I+N, ... and exit (N processes in parallel)")
     t.add_argument("--save-every", type=int, default=50)
+    t.add_argument("--stop-at", type=int, default=None,
+                   help="stop (and checkpoint) after this many examples; the schedule stays the whole run's, "
+                        "so running again without it goes on")
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--threads", type=int, default=1, help="torch threads (1 on a shared CPU)")
     e = sub.add_parser("eval")

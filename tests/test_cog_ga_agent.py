@@ -201,6 +201,35 @@ def test_ablation_script_variants_and_table(tmp_path):
     assert "| Cog-GA (full) | 2 | 50.0 | 100.0 | 25.0 |" in text and text.rstrip().endswith("| 0.40 | 0.10 |")
 
 
+def test_ablation_script_runs_a_variant_with_its_own_adapter():
+    from scripts.cog_ga_ablation import variant_plan
+
+    assert variant_plan("full,rationalization", '{"rationalization": "runs/rat/adapter"}') == [
+        ("Cog-GA (full)", {}), ("(-) rationalization [own adapter]", {"rationalization": False, "adapter": "runs/rat/adapter"})]
+    assert [name for name, _ in variant_plan("", "{}")] == list(VARIANTS_ORDER)
+    with pytest.raises(ValueError, match="unknown variant 'memory'"):
+        variant_plan("full,memory", "{}")
+
+
+VARIANTS_ORDER = ("Cog-GA (full)", "(-) reflection", "(-) rationalization", "(-) cognitive map")
+
+
+def test_an_adapter_trained_ablated_refuses_the_full_prompt(tmp_path):
+    """An adapter whose prompt.json says it was trained without a component only runs with it off."""
+    import shutil
+
+    from agents.cog_ga.agent import CogGAAgent
+    from agents.cog_ga.llm.embedded import ADAPTER_DIR
+
+    trained = tmp_path / "adapter"
+    shutil.copytree(ADAPTER_DIR, trained)
+    (trained / "prompt.json").write_text(json.dumps({"stop_line": "place", "ablate": "rationalization"}))
+    with pytest.raises(ValueError, match="trained without rationalization"):
+        CogGAAgent(llm="embedded", adapter=str(trained), embedder="hash", cache=None, memory=None)
+    agent = CogGAAgent(llm="embedded", adapter=str(trained), embedder="hash", cache=None, memory=None, rationalization=False)
+    assert not agent.rationalization
+
+
 def test_warns_once_when_the_views_carry_no_semantics(env):
     """Views without semantics (here render=False: all void) get one warning per agent."""
     import warnings

@@ -31,6 +31,26 @@ def test_render_matches_the_agent_prompt_and_drops_sections():
     assert ROW["sub_raw"] in dropped and not any("(visited)" in o for o in opts)
 
 
+def test_ablate_leaves_its_component_out_of_every_rendering():
+    import numpy as np
+
+    def full(history=ROW["history"], observations=ROW["observations"], memories=ROW["memories"], sub=ROW["sub_text"]):
+        return prompts.planner_prompt(ROW["instruction"], sub, ROW["guidance"], 1, 2, False, ROW["here"],
+                                      history, observations, memories)
+
+    prompt, opts, _ = train_planner.render(ROW, ablate="cognitive_map")
+    assert prompt == full(history=None, observations=None) and not any("(visited)" in o for o in opts)
+    assert train_planner.render(ROW, ablate="reflection")[0] == full(memories=None)
+    assert train_planner.render(ROW, ablate="rationalization")[0] == full(sub=ROW["sub_raw"])
+    for seed in range(30):  # with dropout, the other sections are drawn as without the ablation
+        plain = train_planner.render(ROW, np.random.default_rng(seed), dropout=0.5)[0]
+        ablated = train_planner.render(ROW, np.random.default_rng(seed), dropout=0.5, ablate="reflection")[0]
+        assert "Experience" not in ablated and ("History" in plain) == ("History" in ablated)
+        assert (ROW["sub_raw"] in plain) == (ROW["sub_raw"] in ablated)
+    with pytest.raises(ValueError, match="ablate must be one of"):
+        train_planner.render(ROW, ablate="memory")
+
+
 def test_stop_line_with_the_step():
     from agents.cog_ga.prompts import stop_with_step
 
@@ -191,6 +211,12 @@ def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path, monkeypatch)
     assert train_planner.main(two) == 0  # a second epoch resumes the optimizer (score head included)
     assert json.loads((tmp_path / "w" / "progress.json").read_text())["seen"] == 6
     assert (adapter / "adapter_model.safetensors").read_bytes() != before
+    ablated = [a if a != str(tmp_path / "w") else str(tmp_path / "r") for a in args] + ["--ablate", "reflection"]
+    assert train_planner.main(ablated + ["--stop-at", "2"]) == 0  # stopped early, checkpointed
+    assert json.loads((tmp_path / "r" / "progress.json").read_text())["seen"] == 2
+    assert json.loads((tmp_path / "r" / "adapter" / "prompt.json").read_text())["ablate"] == "reflection"
+    assert train_planner.main(ablated) == 0  # goes on to the end of the same schedule
+    assert json.loads((tmp_path / "r" / "progress.json").read_text())["seen"] == 3
     cal = ["calibrate", "--data", str(data), "--work", str(tmp_path / "w"), "--holdout-from", "0", "--holdout-to", "1",
            "--stop-line", "step", "--layers", "1"]
     assert train_planner.main(cal) == 0  # STOP's offset chosen on those (train) rows, stored in the head

@@ -94,6 +94,11 @@ class CogGAAgent(AgentBase):
         if candidate_line not in ("auto", *prompts.CANDIDATE_LINES):
             raise ValueError(f"candidate_line must be 'auto' or one of {prompts.CANDIDATE_LINES}, got {candidate_line!r}.")
         trained = adapter_prompt(adapter_folder(adapter)) if planner == "model" and llm == "embedded" else {}
+        off = {"cognitive_map": not cognitive_map, "reflection": reflection == "off", "rationalization": not rationalization}
+        if trained.get("ablate") in off and not off[trained["ablate"]]:
+            raise ValueError(f"the adapter {adapter!r} was trained without {trained['ablate']} (its prompt.json says "
+                             f"ablate={trained['ablate']!r}); run it with that component off, as scripts.cog_ga_ablation "
+                             f"--variant-adapters does, or use an adapter trained on the full prompt.")
         self.stop_line = trained.get("stop_line", "place") if stop_line == "auto" else stop_line
         self.candidate_line = trained.get("candidate_line", "plain") if candidate_line == "auto" else candidate_line
         cache_path = cache_root() / "prompt_cache.sqlite" if cache == "default" else cache

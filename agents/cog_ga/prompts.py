@@ -40,6 +40,7 @@ Which waypoint do you go to next?"""
 # ---- the LLM planner (agent "cog-ga"): the paper's full prompt, one section per component. The
 # ablations drop a section: (-) cognitive map = no HISTORY / OBSERVATIONS and no "visited"
 # marks, (-) reflection = no EXPERIENCE, (-) rationalization = the raw sub-instruction.
+ABLATIONS = ("cognitive_map", "reflection", "rationalization")  # an adapter trained ablated says so in prompt.json
 PLANNER_HEAD = """Instruction: {instruction}
 Current step ({step} of {steps}{last}): {sub_instruction}
 {guidance}"""
