@@ -420,6 +420,9 @@ def _part(text: str) -> tuple[int, int]:
 
 def main(argv: list[str] | None = None) -> int:
     """Sub-commands collect / train / calibrate / eval / ship."""
+    from scripts.planner_calibrate import add_parser as add_calibrate_parser
+    from scripts.planner_calibrate import calibrate
+
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="cmd", required=True)
     add_collect_parser(sub)
@@ -465,31 +468,12 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--data", nargs="+", required=True)
     e.add_argument("--adapter", default=None)
     e.add_argument("--limit", type=int, default=200)
-    k = sub.add_parser("calibrate")
-    k.add_argument("--data", nargs="+", required=True)
-    k.add_argument("--work", required=True)
-    k.add_argument("--holdout-from", type=int, required=True)
-    k.add_argument("--holdout-to", type=int, required=True)
-    k.add_argument("--layers", type=int, default=4)
-    k.add_argument("--section-dropout", type=float, default=0.15)
-    k.add_argument("--shuffle", type=float, default=0.25)
-    k.add_argument("--seed", type=int, default=0)
-    k.add_argument("--threads", type=int, default=1)
-    k.add_argument("--criterion", choices=("f1", "episode"), default="f1",
-                   help="f1: STOP's per-step F1; episode: the share of held-out episodes whose first predicted "
-                        "STOP falls where the teacher stops")
-    k.add_argument("--stop-line", choices=STOP_LINES, default="place", help="as the training run's")
-    _add_stop_within(k)
-    k.add_argument("--cache", default=None,
-                   help="a training run's cache folder: read the held-out rows' states from it (pass the same "
-                        "--data, --section-dropout and --shuffle as that run) instead of caching them again")
+    add_calibrate_parser(sub)
     s = sub.add_parser("ship")
     s.add_argument("--work", required=True)
     s.add_argument("--stop-bias", type=float, default=None,
                    help="STOP's score offset to ship (default: the one in the adapter's head, from calibrate)")
     args = p.parse_args(argv)
-    from scripts.planner_calibrate import calibrate
-
     return {"collect": collect, "train": train, "calibrate": calibrate, "eval": evaluate_rows,
             "ship": ship}[args.cmd](args)
 

@@ -191,6 +191,30 @@ def test_collect_rows_carry_their_split_in_another_wording(tmp_path):
 
 
 @pytest.mark.slow
+def test_calibration_says_when_its_offset_is_weak():
+    from scripts.planner_calibrate import choose_offset
+
+    def table(f1s):
+        return [{"stop_bias": -1.0 + 0.25 * i, "f1": f} for i, f in enumerate(f1s)]
+
+    best, warnings = choose_offset(table([0.2, 0.5, 0.5, 0.1, 0.0]), "f1", stop_labels=40)
+    assert best["stop_bias"] == -0.5 and warnings == []  # a tie goes to the offset nearer zero
+    best, warnings = choose_offset(table([0.6, 0.5, 0.4, 0.1, 0.0]), "f1", stop_labels=40)
+    assert best["stop_bias"] == -1.0 and len(warnings) == 1
+    assert "lowest value tried" in warnings[0] and "--offsets -3 0" in warnings[0]
+    best, warnings = choose_offset(table([0.0, 0.1, 0.2, 0.3, 0.4]), "f1", stop_labels=12)
+    assert best["stop_bias"] == 0.0 and "highest value tried" in warnings[0] and "--offsets -1 2" in warnings[0]
+    assert "12 held-out STOP labels" in warnings[1]
+
+
+@pytest.mark.parametrize("offsets", [("0.5", "6"), ("-2", "-0.5"), ("-1.1", "6")])
+def test_calibrate_refuses_offsets_without_zero_or_off_the_grid(tmp_path, capsys, offsets):
+    args = ["calibrate", "--data", str(tmp_path / "none.jsonl"), "--work", str(tmp_path), "--holdout-from", "0",
+            "--holdout-to", "1", "--offsets", *offsets]
+    assert train_planner.main(args) == 2
+    assert "multiples of 0.25 from at most 0 to at least 0" in capsys.readouterr().err
+
+
 def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path, monkeypatch):
     data = tmp_path / "rows.jsonl"
     distances = [[0.5, 1.0, 1.2], [4.0, 3.0, 3.2], [4.0, 3.3, 3.0]]  # STOP one-hot, then two soft targets
@@ -225,6 +249,7 @@ def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path, monkeypatch)
     head = load_file(str(adapter / "score_head.safetensors"))
     report = json.loads((tmp_path / "w" / "calibration.json").read_text())
     assert float(head["stop_bias"]) == report["best"]["stop_bias"] and report["rows"] == 3
+    assert any(f"rests on {report['stop_labels']} held-out STOP labels" in w for w in report["warnings"])  # 3 rows
     assert train_planner.main(cal[:-4] + ["--holdout-from", "5", "--holdout-to", "6", "--layers", "1"]) == 2
     chunks = sorted((tmp_path / "w" / "cache").iterdir())
     again = tmp_path / "again"
