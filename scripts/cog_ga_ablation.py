@@ -60,6 +60,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--out", default="runs/ablation")
     p.add_argument("--agent-kwargs", default="{}", help="JSON kwargs shared by every variant")
     p.add_argument("--agent", default="cog-ga", help="the agent whose components are ablated")
+    p.add_argument("--full-run", default=None,
+                   help="the full agent's run folder to pair each variant with (default OUT/Cog-GA_full, if run)")
     p.add_argument("--variants", default="", help="comma-separated subset of full,reflection,rationalization,"
                                                   "cognitive_map (default: all)")
     p.add_argument("--variant-adapters", default="{}",
@@ -107,9 +109,10 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as e:
         print(f"cog_ga_ablation: {e}", file=sys.stderr)
         return 2
-    rows = []
+    rows, folders = [], []
     for name, kw in plan:
         folder = out / name.replace(" [own adapter]", "_own").strip("()- ").replace(" ", "_").replace("(", "").replace(")", "")
+        folders.append(folder)
         label = name if args.agent == "cog-ga" else f"{name} [{args.agent}]"
         rows.append((label, evaluate(args.agent, folder, args.split, args.episodes, args.workers, env,
                                      dict(shared, **kw), progress=not args.quiet), cache_hits_per_step(folder)))
@@ -121,6 +124,11 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(("random", evaluate("random", out / "random", args.split, args.episodes, args.workers, env,
                                         {}, progress=not args.quiet), None))
     text = table(rows)
+    full = Path(args.full_run) if args.full_run else out / "Cog-GA_full"
+    if (full / "episodes.jsonl").exists() and [f for f in folders if f != full]:
+        from scripts.pair_runs import pair_table
+
+        text += "\n\nPaired with the full agent:\n\n" + pair_table([full, *[f for f in folders if f != full]])
     out.mkdir(parents=True, exist_ok=True)
     (out / "ablation.md").write_text(text + "\n")
     print(text)

@@ -247,3 +247,17 @@ def test_warns_once_when_the_views_carry_no_semantics(env):
     said = [w for w in caught if "semantic views are all void" in str(w.message)]
     assert len(said) == 1
     bare.close()
+
+
+def test_ablation_script_pairs_each_variant_with_the_full_agent(tmp_path):
+    """Two variants on the same two episodes: the table names both, and the paired section pairs
+    the variant with the full agent's run on those episodes."""
+    from scripts.cog_ga_ablation import main
+
+    out = tmp_path / "ablation"
+    assert main(["--agent", "cog-ga-rules", "--llm", "scripted", "--split", "val_unseen", "--episodes", "2",
+                 "--resolution", "16", "--variants", "full,reflection", "--no-rules", "--no-random", "--quiet",
+                 "--agent-kwargs", '{"cache": null, "embedder": "hash"}', "--out", str(out)]) == 0
+    text = (out / "ablation.md").read_text()
+    assert "Paired with the full agent:" in text and "split val_unseen" in text
+    assert f"| {out / 'reflection'} - {out / 'Cog-GA_full'} | 2 |" in text
