@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from agents.cog_ga.llm import PromptCache, make_llm
@@ -90,3 +92,44 @@ def test_openai_without_key_or_server_explains(monkeypatch):
     monkeypatch.delenv("OPENAI_BASE_URL", raising=False)
     with pytest.raises(RuntimeError, match="OPENAI_API_KEY"):
         make_llm("openai:gpt-4o-mini").complete([{"role": "user", "content": "hi"}])
+
+
+
+def test_two_conversions_at_once_both_end_with_one_converted_folder(tmp_path, monkeypatch):
+    """Two processes converting the GGUF together on a fresh machine (two cache parts started side
+    by side): the other one renames its copy into place while this one is still saving; this one
+    must finish and drop its own copy, not crash or delete the finished folder."""
+    import os
+    from types import SimpleNamespace
+
+    from agents.cog_ga.llm import embedded
+
+    gguf = tmp_path / "wheel" / "m.gguf"
+    gguf.parent.mkdir()
+    gguf.write_bytes(b"")
+    monkeypatch.setenv("VLNCE_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setattr(embedded, "gguf_path", lambda: gguf)
+    out = tmp_path / "cache" / "models" / "m"
+    own_pid, saves = os.getpid(), []
+
+    def save_model(folder):
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)  # as save_pretrained: the folder, then its files
+        saves.append(folder.name)
+        if len(saves) == 1:  # meanwhile the other process converts from start to end
+            with monkeypatch.context() as other:
+                other.setattr(os, "getpid", lambda: own_pid + 1)
+                assert embedded.converted_model_dir.__wrapped__() == out
+        (folder / "config.json").write_text("{}")
+        (folder / "model.safetensors").write_text(folder.name)
+
+    def fake_load(*args, **kwargs):
+        model = SimpleNamespace(hf_quantizer=1, config=SimpleNamespace(), save_pretrained=save_model)
+        return model, SimpleNamespace(save_pretrained=lambda folder: (Path(folder) / "tokenizer.json").write_text("{}"))
+
+    fake_load.cache_clear = lambda: None
+    monkeypatch.setattr(embedded, "load_causal_lm", fake_load)
+    assert embedded.converted_model_dir.__wrapped__() == out
+    assert len(saves) == 2 and sorted(p.name for p in out.iterdir()) == ["config.json", "model.safetensors", "tokenizer.json"]
+    assert (out / "model.safetensors").read_text() == f"m.partial-{own_pid + 1}"  # the first finished copy, kept
+    assert [p.name for p in out.parent.iterdir()] == ["m"]  # no partial folder left behind

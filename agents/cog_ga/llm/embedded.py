@@ -39,26 +39,40 @@ def gguf_path() -> Path:
     return files[0]
 
 
+def _converted(out: Path) -> bool:
+    return (out / "config.json").exists() and any(out.glob("*.safetensors"))
+
+
 @lru_cache(maxsize=1)
 def converted_model_dir() -> Path:
-    """Convert the GGUF to a transformers folder once; later calls reuse it."""
+    """Convert the GGUF to a transformers folder once; later calls reuse it.
+
+    Several processes may convert at once (two training or evaluation processes started together on
+    a fresh machine): each writes its own ``.partial-<pid>`` folder, the first to finish renames it
+    into place, and the others drop theirs."""
+    import shutil
+
     src = gguf_path()
     out = cache_root() / "models" / src.stem
-    if (out / "config.json").exists() and any(out.glob("*.safetensors")):
+    if _converted(out):
         return out
     model, tok = load_causal_lm(str(src.parent), gguf_file=src.name)
-    tmp = out.with_name(out.name + ".partial")
+    tmp = out.with_name(f"{out.name}.partial-{os.getpid()}")
+    shutil.rmtree(tmp, ignore_errors=True)
     # The weights are already de-quantised to float32; drop the GGUF marker so they can be saved.
     model.hf_quantizer = None
     if hasattr(model.config, "quantization_config"):
         del model.config.quantization_config
     model.save_pretrained(tmp)
     tok.save_pretrained(tmp)
-    if out.exists():  # a half-written folder from an interrupted conversion
-        import shutil
-
-        shutil.rmtree(out)
-    tmp.rename(out)
+    if out.exists() and not _converted(out):  # a half-written folder from an interrupted conversion
+        shutil.rmtree(out, ignore_errors=True)
+    try:
+        tmp.rename(out)
+    except OSError:
+        if not _converted(out):  # not another process's finished copy: a real failure
+            raise
+        shutil.rmtree(tmp, ignore_errors=True)
     load_causal_lm.cache_clear()
     return out
 
