@@ -100,6 +100,8 @@ def test_two_conversions_at_once_both_end_with_one_converted_folder(tmp_path, mo
     by side): the other one renames its copy into place while this one is still saving; this one
     must finish and drop its own copy, not crash or delete the finished folder."""
     import os
+    import subprocess
+    import sys
     from types import SimpleNamespace
 
     from agents.cog_ga.llm import embedded
@@ -129,7 +131,12 @@ def test_two_conversions_at_once_both_end_with_one_converted_folder(tmp_path, mo
 
     fake_load.cache_clear = lambda: None
     monkeypatch.setattr(embedded, "load_causal_lm", fake_load)
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    for left in (f"m.partial-{dead.pid}", "m.partial"):  # left by killed conversions: removed
+        (out.parent / left).mkdir(parents=True)
+    (out.parent / f"m.partial-{os.getppid()}").mkdir()  # a live process's: kept
     assert embedded.converted_model_dir.__wrapped__() == out
     assert len(saves) == 2 and sorted(p.name for p in out.iterdir()) == ["config.json", "model.safetensors", "tokenizer.json"]
     assert (out / "model.safetensors").read_text() == f"m.partial-{own_pid + 1}"  # the first finished copy, kept
-    assert [p.name for p in out.parent.iterdir()] == ["m"]  # no partial folder left behind
+    assert sorted(p.name for p in out.parent.iterdir()) == ["m", f"m.partial-{os.getppid()}"]  # nothing else left

@@ -43,6 +43,21 @@ def _converted(out: Path) -> bool:
     return (out / "config.json").exists() and any(out.glob("*.safetensors"))
 
 
+def _drop_dead_partials(out: Path) -> None:
+    """Remove ``.partial-<pid>`` folders left by conversions whose process is gone (~0.5 GB each)."""
+    import shutil
+
+    for folder in out.parent.glob(f"{out.name}.partial*"):
+        pid = folder.name.rpartition("-")[2]
+        try:
+            os.kill(int(pid), 0)
+            continue  # still converting
+        except (ValueError, ProcessLookupError):
+            shutil.rmtree(folder, ignore_errors=True)
+        except PermissionError:
+            continue  # alive, another user's
+
+
 @lru_cache(maxsize=1)
 def converted_model_dir() -> Path:
     """Convert the GGUF to a transformers folder once; later calls reuse it.
@@ -56,6 +71,8 @@ def converted_model_dir() -> Path:
     out = cache_root() / "models" / src.stem
     if _converted(out):
         return out
+    if out.parent.exists():
+        _drop_dead_partials(out)
     model, tok = load_causal_lm(str(src.parent), gguf_file=src.name)
     tmp = out.with_name(f"{out.name}.partial-{os.getpid()}")
     shutil.rmtree(tmp, ignore_errors=True)
