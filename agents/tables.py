@@ -106,7 +106,8 @@ def _html_table(head: list, rows: list[list], cls: str) -> str:
     return f'<table class="{cls}"><thead><tr>{h}</tr></thead><tbody>{body}</tbody></table>'
 
 
-def _markdown_table(head: list, rows: list[list]) -> str:
+def markdown_table(head: list, rows: list[list]) -> str:
+    """A Markdown table of ``head`` and ``rows`` (cells written with ``str``)."""
     return "\n".join(
         ["| " + " | ".join(map(str, head)) + " |", "|" + "---|" * len(head)]
         + ["| " + " | ".join(map(str, r)) + " |" for r in rows]
@@ -240,11 +241,11 @@ def comparison_table(
         parts = [table_markdown(main)]
         if paired:
             parts.append(
-                "Paired differences (same episodes):\n\n" + _markdown_table(PAIRED_HEAD, paired)
+                "Paired differences (same episodes):\n\n" + markdown_table(PAIRED_HEAD, paired)
             )
         if by_seed:
             parts.append(
-                "Seeds (mean +- sd of per-seed means):\n\n" + _markdown_table(SEED_HEAD, by_seed)
+                "Seeds (mean +- sd of per-seed means):\n\n" + markdown_table(SEED_HEAD, by_seed)
             )
         return "\n\n".join(parts + [note])
     parts = [table_html(main)]

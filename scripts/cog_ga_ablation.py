@@ -125,10 +125,11 @@ def main(argv: list[str] | None = None) -> int:
                                         {}, progress=not args.quiet), None))
     text = table(rows)
     full = Path(args.full_run) if args.full_run else out / "Cog-GA_full"
-    if (full / "episodes.jsonl").exists() and [f for f in folders if f != full]:
+    variants = [f for f in folders if f != full]
+    if (full / "episodes.jsonl").exists() and variants:
         from scripts.pair_runs import pair_table
 
-        text += "\n\nPaired with the full agent:\n\n" + pair_table([full, *[f for f in folders if f != full]])
+        text += "\n\nPaired with the full agent:\n\n" + pair_table([full, *variants])
     out.mkdir(parents=True, exist_ok=True)
     (out / "ablation.md").write_text(text + "\n")
     print(text)

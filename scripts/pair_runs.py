@@ -20,7 +20,7 @@ import sys
 from pathlib import Path
 
 from agents.runner import load_records
-from agents.tables import PAIRED_HEAD, ok_records, paired_rows
+from agents.tables import PAIRED_HEAD, markdown_table, ok_records, paired_rows
 
 
 def _range(text: str) -> range:
@@ -60,18 +60,16 @@ def pair_table(folders: list[Path], episodes: range | None = None) -> str:
             if records[i].get("episode_id") != ref_records[i].get("episode_id"):
                 raise ValueError(f"episode index {i} is route {records[i].get('episode_id')!r} in {name} but "
                                  f"{ref_records[i].get('episode_id')!r} in {ref}; these runs did not run the same episodes.")
-    lines = [f"split {ref_split}; reference (B): {ref}", "",
-             "| run | episodes | SR | SPL |", "|---|---|---|---|"]
+    per_run = []
     for name, (_, records) in runs.items():
         common = sorted(set(records) & set(ref_records))
         sr = sum(records[i]["sr"] for i in common) / max(1, len(common))
         spl = sum(records[i]["spl"] for i in common) / max(1, len(common))
-        lines.append(f"| {name} | {len(common)} | {sr:.3f} | {spl:.3f} |")
+        per_run.append([name, len(common), f"{sr:.3f}", f"{spl:.3f}"])
     records = {name: r for name, (_, r) in runs.items()}
-    rows = paired_rows(records, [(name, ref) for name in runs if name != ref])
-    lines += ["", "| " + " | ".join(PAIRED_HEAD) + " |", "|" + "---|" * len(PAIRED_HEAD)]
-    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return "\n".join(lines)
+    paired = paired_rows(records, [(name, ref) for name in runs if name != ref])
+    return "\n\n".join([f"split {ref_split}; reference (B): {ref}",
+                        markdown_table(["run", "episodes", "SR", "SPL"], per_run), markdown_table(PAIRED_HEAD, paired)])
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -71,8 +71,7 @@ def converted_model_dir() -> Path:
     out = cache_root() / "models" / src.stem
     if _converted(out):
         return out
-    if out.parent.exists():
-        _drop_dead_partials(out)
+    _drop_dead_partials(out)
     model, tok = load_causal_lm(str(src.parent), gguf_file=src.name)
     tmp = out.with_name(f"{out.name}.partial-{os.getpid()}")
     shutil.rmtree(tmp, ignore_errors=True)
