@@ -34,6 +34,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 from agents.cog_ga.llm.embedded import PROMPT_SETTINGS
 from agents.cog_ga.prompts import ABLATIONS, STOP_LINES
@@ -292,6 +293,7 @@ def train(args) -> int:
     model.train()
     t0, acc, right, window = time.time(), 0, 0, 0  # window: examples since the last report
     stop_at = min(total, args.stop_at or total)
+    bar = tqdm(total=stop_at, initial=state["seen"], unit="example", desc="train", mininterval=10, file=sys.stderr)
     while state["seen"] < stop_at:
         e = examples[int(order[state["seen"]])]
         logits = _answer_logits(model, e, args, head)
@@ -307,6 +309,7 @@ def train(args) -> int:
         right += int(int(logits.argmax()) == e["teacher"])
         window += 1
         state["seen"] += 1
+        bar.update(1)
         state["tokens"] += int(e["h"].shape[0])
         state["losses"].append(round(float(loss.detach()) * args.accumulate, 4))
         if acc == args.accumulate or state["seen"] == total:
@@ -339,6 +342,7 @@ def train(args) -> int:
                   f"held-out ({len(held)} rows) acc {held_stats['acc']:.3f} good {held_stats['good']:.3f}, STOP recall "
                   f"{held_stats['stop_recall']:.2f} precision {held_stats['stop_precision']:.2f}", flush=True)
             right = window = 0
+    bar.close()
     print(json.dumps({"examples": len(examples), "heldout_rows": len(held), "epochs": args.epochs,
                       "seen": state["seen"], "tokens": state["tokens"], "seconds": round(state["seconds"], 1),
                       "adapter": str(adapter_dir)}))
