@@ -76,3 +76,12 @@ def test_without_rationalization_exit_steps_name_no_room_to_reach():
     subs = InstructionProcessor(None, rationalization=False).split(INS)
     assert subs[0].leave == "living room" and subs[0].where == ""
     assert InstructionProcessor(None).split(INS)[0].where == "kitchen"
+
+
+def test_given_steps_replace_the_split():
+    p = InstructionProcessor(make_llm("scripted", responses=["1. Fly"]))
+    subs = p.split(INS, steps=["Exit the living room.", "Walk past the red sofa.", "Stop next to the bed."])
+    assert [s.text.rstrip(".") for s in subs] == ["Exit the living room", "Walk past the red sofa", "Stop next to the bed"]
+    assert p.llm.stats.llm_calls == 0 and p.split_fallbacks == 0
+    assert subs[-1].is_last and subs[-1].what == "bed"
+    assert len(p.split(INS, steps=["", " "])) == 5  # nothing given: the clause rules, as without steps

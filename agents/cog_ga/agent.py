@@ -123,7 +123,8 @@ class CogGAAgent(AgentBase):
                                PlannerWeights(**(weights or {})), stop_distance, llm_prompt)
         self.model_planner = ModelPlanner(self.llm, fallback=self.planner) if planner == "model" else None
         self.reflection, self.rationalization, self.use_map = reflection, rationalization, cognitive_map
-        self.privileged = reflection == "online"  # online reflection reads the reference path
+        self.reflect_online = reflection == "online"  # online reflection reads the reference path
+        self.privileged = self.reflect_online  # the runner hands privileged info only to agents that declare it
         self.max_steps, self.trace_on, self.history_len = max_steps, trace, history_len
         self.memory_out = Path(memory_out) if memory_out else None
         self.memory = self._load_memory(memory)
@@ -163,8 +164,8 @@ class CogGAAgent(AgentBase):
         self.map.add_place(here.room, here.categories[:6])
         self._t = 0
         self._trace = []
-        self._reference = np.asarray(info.get("reference_path", []), float) if self.privileged else None
-        self._positions = [np.asarray(info["agent_pose"][:2])] if self.privileged else []
+        self._reference = np.asarray(info.get("reference_path", []), float) if self.reflect_online else None
+        self._positions = [np.asarray(info["agent_pose"][:2])] if self.reflect_online else []
         self._pending_reflection = None
 
     def act(self, obs: dict, info: dict | None = None) -> int:
@@ -179,7 +180,7 @@ class CogGAAgent(AgentBase):
         if self._t > 0:
             self.map.add_place(here.room, here.categories[:6])
             self.map.link_last_move()
-        if self.privileged and info is not None:
+        if self.reflect_online and info is not None:
             self._positions.append(np.asarray(info["agent_pose"][:2]))
             self._reflect_on_last_move()
         proc = self.processor
@@ -238,7 +239,7 @@ class CogGAAgent(AgentBase):
         action = decision.action if action is None else int(action)
         descs, sub, info = step["descs"], step["sub"], step["info"]
         chosen = next((d for d in descs if d.index + 1 == action), None)
-        if self.privileged and info is not None:
+        if self.reflect_online and info is not None:
             self._reflect_now(sub, chosen, info)
         if chosen is not None:
             self.map.move(chosen.heading, chosen.distance, chosen.index)

@@ -165,11 +165,15 @@ class InstructionProcessor:
         self.split_fallbacks = 0
 
     # ------------------------------------------------------------------ episode start
-    def split(self, instruction: str) -> list[SubInstruction]:
-        """Sub-instructions for a new episode (LLM first, grounded-check, clause rules as fallback)."""
+    def split(self, instruction: str, steps: list[str] | None = None) -> list[SubInstruction]:
+        """Sub-instructions for a new episode (LLM first, grounded-check, clause rules as fallback).
+
+        ``steps`` given (e.g. a dataset's aligned sub-instructions) are used as the split instead;
+        their targets are read and completed as for any split.
+        """
         self.instruction, self.i = instruction.strip(), 0
-        steps: list[str] = []
-        if self.llm is not None and self.split_with_llm:
+        steps = [s for s in (steps or []) if s.strip()]
+        if not steps and self.llm is not None and self.split_with_llm:
             answer = self.llm.complete([{"role": "user", "content": prompts.SPLIT.format(instruction=instruction)}],
                                        max_tokens=96).text
             steps = [re.sub(r"^\s*(\d+[.)]|[-*])\s*", "", line).strip(" .")
