@@ -7,7 +7,8 @@ step is the one whose reference-path range (``episode.info["sub_paths"]``) the a
 passed, measured from the agent's pose on the reference path (privileged info). The gap between
 it and ``cog-ga`` on the same episodes bounds what a better split and step tracker could give the
 same planner. It reads the episode file and privileged info, so its figures are an upper bound
-for analysis only, like the ``oracle`` agent's::
+for analysis only, like the ``oracle`` agent's (``"tracking": "rules"`` in the kwargs: the oracle's
+split with the processor's own completion rules, to tell the two apart)::
 
     python -m scripts.evaluate --agent scripts.tracker_oracle:ReferenceTrackerCogGA --llm embedded \\
         --agent-kwargs '{"cache": null, "split": "val_unseen"}' --split val_unseen --episodes 150 \\
@@ -47,8 +48,12 @@ def current_aligned(ranges: list[list[int]], progress: int) -> int:
 class ReferenceTrackerCogGA(CogGAAgent):
     """``cog-ga`` with the dataset's split and a reference-path step tracker (see the module)."""
 
-    def __init__(self, split: str = "val_unseen", **kwargs) -> None:
+    def __init__(self, split: str = "val_unseen", tracking: str = "reference", **kwargs) -> None:
+        """``tracking="rules"`` keeps the processor's own completion rules (only the split is the oracle's)."""
+        if tracking not in ("reference", "rules"):
+            raise ValueError(f"tracking must be 'reference' or 'rules', got {tracking!r}.")
         super().__init__(**kwargs)
+        self.tracking = tracking
         from vlnce_gym.episodes.splits import EpisodeSource
 
         self._source = EpisodeSource(split, None, 0.18)
@@ -70,7 +75,8 @@ class ReferenceTrackerCogGA(CogGAAgent):
         self._map = step_map(aligned, [s.text for s in self.processor.subs])
         self._path = np.asarray(info["reference_path"], float)
         self._progress = 0
-        self.processor.is_complete = self._oracle_complete
+        if self.tracking == "reference":
+            self.processor.is_complete = self._oracle_complete
 
     def prepare(self, obs: dict, info: dict | None = None) -> dict:
         if info is not None and "agent_pose" in info:
