@@ -51,7 +51,7 @@ def collect(args) -> int:
     env = gym.make("VLNCE-Waypoint-v0", split=args.split, resolution=args.resolution, teacher=True)
     agent = CogGAAgent(llm="embedded" if args.policy == "model" else "scripted", planner="model",
                        adapter=args.adapter if args.policy == "model" else None, cache=None, trace=False,
-                       candidate_line=args.candidate_line)
+                       candidate_line=args.candidate_line, rooms=args.rooms)
     rng = np.random.default_rng(args.seed)
     t0, n_steps = time.time(), 0
     for index in range(args.start, args.start + args.episodes):
@@ -83,7 +83,8 @@ def collect(args) -> int:
                                  "guidance": inputs.sub.guidance(), "step": inputs.step, "steps": inputs.steps,
                                  "is_last": inputs.sub.is_last, "here": inputs.here, "history": inputs.history,
                                  "observations": inputs.observations, "memories": inputs.memories,
-                                 "options": inputs.options(), "candidate_line": args.candidate_line, "teacher": t_opt,
+                                 "options": inputs.options(), "candidate_line": args.candidate_line, "rooms": args.rooms,
+                                 "teacher": t_opt,
                                  "policy": option_of_action(decision.action, descs),
                                  "distances": option_distances(info["oracle_distances"], descs)})
             agent.commit(step, decision, action)
@@ -117,6 +118,8 @@ def add_parser(sub) -> None:
     c.add_argument("--candidate-line", choices=CANDIDATE_LINES, default="plain",
                    help="how candidate options read: 'plain' (In Left Front, See ...) or 'distance' (also the "
                         "waypoint's metres and the step's target object's depth); kept in each row")
+    c.add_argument("--rooms", default="prior",
+                   help="the describer's room inference: 'prior', 'learned' (agents/cog_ga/data/room_model.json) or a file")
     c.add_argument("--resolution", type=int, default=96)
     c.add_argument("--seed", type=int, default=0)
     c.add_argument("--out", required=True)

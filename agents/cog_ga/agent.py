@@ -38,6 +38,7 @@ from agents.cog_ga.planner_llm import ModelPlanner, PlannerInputs, here_text, st
 
 REFLECTION_MODES = ("frozen", "online", "off")
 PLANNERS = ("model", "rules")
+DEFAULT_ROOMS = "prior"  # the describer's room inference unless --agent-kwargs names one
 
 
 def default_memory_path() -> Path:
@@ -63,6 +64,11 @@ class CogGAAgent(AgentBase):
         if kwargs.get("planner", "model") == "model" and kwargs.get("llm", "embedded") == "embedded" and folder:
             out += [folder / "adapter_model.safetensors", folder / SCORE_HEAD, folder / PROMPT_SETTINGS]
         memory = memory_path(kwargs.get("memory", "default")) if kwargs.get("reflection", "frozen") != "off" else None
+        rooms = kwargs.get("rooms", DEFAULT_ROOMS)
+        if rooms != "prior":
+            from agents.cog_ga.room_model import ROOM_MODEL
+
+            out.append(ROOM_MODEL if rooms == "learned" else Path(rooms))
         return out + ([memory] if memory else [])
 
     def __init__(self, llm: str = "embedded", reflection: str = "frozen", memory: str | None = "default",
@@ -72,7 +78,7 @@ class CogGAAgent(AgentBase):
                  embedder: str = "minilm", weights: dict | None = None, stop_distance: float = 1.8,
                  max_steps: int = 15, trace: bool = True, llm_prompt: str = "short", llm_options: dict | None = None,
                  colors: str = "rendered", history_len: int = 2, stop_line: str = "auto",
-                 candidate_line: str = "auto", seed: int = 0) -> None:
+                 candidate_line: str = "auto", rooms: str = DEFAULT_ROOMS, seed: int = 0) -> None:
         """Build the agent; every option is a plain JSON value so ``--agent-kwargs`` can set it.
 
         ``planner``: "model" (the LLM's answer is the action) or "rules" (the fused baseline).
@@ -84,6 +90,8 @@ class CogGAAgent(AgentBase):
         ``candidate_line``: "plain" ("In Left Front, See ..."), "distance" (also the waypoint's
         metres and the step's target object's depth: "In Left Front 2.1 m, See fridge 2.4 m, ...")
         or "auto" (the adapter's prompt.json; else "plain").
+        ``rooms``: the describer's room inference, "prior" (P(object | room) counted on train),
+        "learned" (the room classifier fitted on train, ``scripts/fit_room_model.py``) or a model file.
         """
         if reflection not in REFLECTION_MODES:
             raise ValueError(f"reflection must be one of {REFLECTION_MODES}, got {reflection!r}.")
@@ -112,7 +120,7 @@ class CogGAAgent(AgentBase):
         self.fusion = ("fused" if small else "llm") if fusion == "auto" else fusion
         rw = (not small) if rationalize_with_llm == "auto" else bool(rationalize_with_llm)
         self.embedder = make_embedder(embedder)
-        self.describer = SemanticDescriber(colors=colors)
+        self.describer = SemanticDescriber(colors=colors, rooms=rooms)
         self.processor = InstructionProcessor(self.llm, rationalize_with_llm=rw, split_with_llm=not small,
                                               rationalization=rationalization, finder=MentionFinder(self.embedder))
         unknown = set(weights or {}) - set(PlannerWeights.__dataclass_fields__)

@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from agents.cog_ga.room_model import candidate_input, feature_names
+from agents.cog_ga.room_model import features as room_features
 from vlnce_gym.candidates import valid_mask
 
 DIRECTIONS = ("Front", "Left Front", "Left", "Left Rear", "Behind", "Right Rear", "Right", "Right Front")
@@ -164,6 +166,7 @@ class WaypointDescription:
     object_depth: dict[str, float] = field(default_factory=dict)  # category -> nearest metres
     room: str = "unknown"  # 'where'
     room_probs: dict[str, float] = field(default_factory=dict)  # P(room type | objects toward it)
+    features: np.ndarray | None = field(default=None, repr=False)  # the room model's input (room_model.features)
     floor_color: str = ""
 
     def text(self, with_distance: bool = False) -> str:
@@ -178,10 +181,20 @@ class SemanticDescriber:
     """Describes candidates from the semantic + depth + RGB views (no privileged labels)."""
 
     def __init__(self, hfov_deg: float = 90.0, window_deg: float = 40.0, max_range: float = 6.0,
-                 min_pixels: float = 0.004, colors: str = "rendered") -> None:
-        """Angular window around each candidate, depth range, the smallest object share kept, and
-        the colour palettes (see :func:`color_palettes`)."""
+                 min_pixels: float = 0.004, colors: str = "rendered", rooms: str = "prior") -> None:
+        """Angular window around each candidate, depth range, the smallest object share kept, the
+        colour palettes (see :func:`color_palettes`) and the room inference: "prior" (the learned
+        P(object | room), :func:`infer_room`), "learned" (the shipped room classifier,
+        :mod:`agents.cog_ga.room_model`) or the path of a room model file."""
         self.floor_palette, self.object_palette = color_palettes(colors)
+        self.room_model = None
+        if rooms != "prior":
+            from agents.cog_ga.room_model import RoomModel
+
+            self.room_model = RoomModel.load(None if rooms == "learned" else rooms)
+            if self.room_model.names != feature_names(OBJECT_NAMES):
+                raise ValueError("the room model's features do not match this describer's categories (fitted "
+                                 "with another room prior); fit it again with `python -m scripts.fit_room_model`.")
         self.hfov = np.deg2rad(hfov_deg)
         self.window = np.deg2rad(window_deg)
         self.max_range = max_range
@@ -196,8 +209,10 @@ class SemanticDescriber:
         ang = np.arctan((width / 2 - cols - 0.5) / f)  # + = left of the view's centre
         return j, np.abs(ang - offset) <= self.window / 2
 
-    def describe_direction(self, obs: dict, heading: float, distance: float, index: int) -> WaypointDescription:
-        """The description toward one heading."""
+    def describe_direction(self, obs: dict, heading: float, distance: float, index: int,
+                           here: np.ndarray | None = None) -> WaypointDescription:
+        """The description toward one heading (``here``: the agent's place's room features, for
+        the learned room model; computed from ``obs`` when not given)."""
         sem, depth, rgb = obs["semantic"], obs["depth"][..., 0], obs["rgb"]
         j, cols = self._columns(heading, sem.shape[0], sem.shape[2])
         s, d, c = sem[j][:, cols], depth[j][:, cols], rgb[j][:, cols].astype(float) / 255.0
@@ -221,8 +236,15 @@ class SemanticDescriber:
             desc.object_depth[name] = round(dist, 2)
         # the room a candidate leads into: objects around and beyond its end count most
         close = [(n, 1.0 if dist >= distance - 0.75 else 0.4) for dist, n, _ in found if dist < distance + 3.0]
-        desc.room = infer_room([n for n, w in close if w == 1.0] or [n for n, _ in close] or desc.categories)
-        desc.room_probs = room_probabilities([n for n, _ in close], [w for _, w in close])
+        if here is None:
+            here = self.describe_here(obs).features
+        desc.features = candidate_input(room_features([(dist, n) for dist, n, _ in found], distance, d[d > 0],
+                                                      OBJECT_NAMES), here)
+        if self.room_model is not None:
+            desc.room, desc.room_probs = self.room_model.candidate.room(desc.features)
+        else:
+            desc.room = infer_room([n for n, w in close if w == 1.0] or [n for n, _ in close] or desc.categories)
+            desc.room_probs = room_probabilities([n for n, _ in close], [w for _, w in close])
         floor = near & (s == CATEGORIES.index("floor")) & (np.abs(d - distance) < 1.5)
         if floor.sum() > 20:
             desc.floor_color = nearest_color(c[floor].mean(axis=0), self.floor_palette)
@@ -234,9 +256,10 @@ class SemanticDescriber:
             raise ValueError("SemanticDescriber needs the semantic and depth views: keep "
                              "sensor.semantic and sensor.depth on, or use ImageDescriber (vision LLM).")
         out = []
+        here = self.describe_here(obs).features
         for i, ((h, dist, _), ok) in enumerate(zip(obs["candidates"], valid_mask(obs["candidates"]), strict=True)):
             if ok:
-                out.append(self.describe_direction(obs, float(h), float(dist), i))
+                out.append(self.describe_direction(obs, float(h), float(dist), i, here))
         return out
 
     def describe_here(self, obs: dict, radius: float = 3.0) -> WaypointDescription:
@@ -263,7 +286,11 @@ class SemanticDescriber:
                 nearest[name] = float(np.percentile(depth[m], 5))
         cats = sorted(counts, key=counts.get, reverse=True)
         desc = WaypointDescription(-1, 0.0, 0.0, "Here", list(cats), list(cats), nearest)
-        desc.room = infer_room(cats)
+        desc.features = room_features(sorted((v, k) for k, v in nearest.items()), 0.0, depth[valid][::7], OBJECT_NAMES)
+        if self.room_model is not None:
+            desc.room, desc.room_probs = self.room_model.here.room(desc.features)
+        else:
+            desc.room = infer_room(cats)
         return desc
 
 
