@@ -118,7 +118,7 @@ def add_parser(sub) -> None:
     c.add_argument("--candidate-line", choices=CANDIDATE_LINES, default="plain",
                    help="how candidate options read: 'plain' (In Left Front, See ...) or 'distance' (also the "
                         "waypoint's metres and the step's target object's depth); kept in each row")
-    c.add_argument("--rooms", default="prior",
+    c.add_argument("--rooms", default="learned",
                    help="the describer's room inference: 'prior', 'learned' (agents/cog_ga/data/room_model.json) or a file")
     c.add_argument("--resolution", type=int, default=96)
     c.add_argument("--seed", type=int, default=0)

@@ -38,7 +38,7 @@ from agents.cog_ga.planner_llm import ModelPlanner, PlannerInputs, here_text, st
 
 REFLECTION_MODES = ("frozen", "online", "off")
 PLANNERS = ("model", "rules")
-DEFAULT_ROOMS = "prior"  # the describer's room inference unless --agent-kwargs names one
+DEFAULT_ROOMS = "learned"  # the describer's room inference unless --agent-kwargs names one (shipped December 22nd)
 
 
 def default_memory_path() -> Path:
@@ -91,7 +91,7 @@ class CogGAAgent(AgentBase):
         metres and the step's target object's depth: "In Left Front 2.1 m, See fridge 2.4 m, ...")
         or "auto" (the adapter's prompt.json; else "plain").
         ``rooms``: the describer's room inference, "prior" (P(object | room) counted on train),
-        "learned" (the room classifier fitted on train, ``scripts/fit_room_model.py``) or a model file.
+        "learned" (the default: the room classifier fitted on train, ``scripts/fit_room_model.py``) or a model file.
         """
         if reflection not in REFLECTION_MODES:
             raise ValueError(f"reflection must be one of {REFLECTION_MODES}, got {reflection!r}.")
