@@ -124,6 +124,7 @@ def test_collect_labels_train_steps_with_the_teacher(tmp_path):
     assert rows[-1]["teacher"] == 0 and all(r["teacher"] > 0 for r in rows[:-1])  # the teacher drove: STOP last
     import re
 
+    assert all(r["rooms"] == "learned" for r in rows)  # the describer's room inference, as the agent's default
     assert all(r["candidate_line"] == "distance" and all(re.match(r"In [A-Za-z ]+ \d+\.\d m, See ", o) for o in r["options"][1:])
                for r in rows)  # each move says how far its waypoint is
     for r in rows:  # the env's geodesic after each option: where a move gets nearer, the teacher's is the nearest

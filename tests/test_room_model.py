@@ -59,3 +59,20 @@ def test_model_file_round_trip_and_clear_errors(tmp_path):
               {}).save(tmp_path / "old.json")
     with pytest.raises(ValueError, match="fit it again"):
         SemanticDescriber(rooms=str(tmp_path / "old.json"))
+
+
+def test_fit_script_fits_on_train_only_and_writes_a_model_the_agent_loads(tmp_path, capsys):
+    from scripts import fit_room_model
+
+    assert fit_room_model.main(["--split", "val_unseen", "--out", str(tmp_path / "no.json"), "--quiet"]) == 2
+    assert "train split only" in capsys.readouterr().err and not (tmp_path / "no.json").exists()
+    out = tmp_path / "m.json"
+    assert fit_room_model.main(["--episodes", "3", "--steps", "2", "--resolution", "32", "--out", str(out), "--quiet"]) == 0
+    model = RoomModel.load(out)
+    report = model.fitted_on["report"]["candidate"]
+    assert report["rows"] > report["held_out_rows"] > 0 and set(report["learned"]) == {"right", "wrong", "unknown"}
+    from agents.cog_ga.agent import CogGAAgent
+
+    agent = CogGAAgent(llm="scripted", planner="rules", rooms=str(out), cache=None, embedder="hash")
+    assert agent.describer.room_model.candidate.threshold == model.candidate.threshold
+    assert str(out) in map(str, CogGAAgent.weight_files({"rooms": str(out)}))
