@@ -3,10 +3,12 @@ and a 'where' channel (the room type there), in the paper's format
 "In (direction), See (objects), Is (room type)".
 
 The default :class:`SemanticDescriber` reads only the observation: the semantic and depth views
-toward the candidate, object colours from the RGB pixels, and a room type *inferred from the
-visible objects* with a prior P(object | room) counted over train-split observations
-(``agents/cog_ga/data/room_prior.json``, written by ``scripts/fit_room_prior.py``; never the
-house's room labels at run time, never the scene generator's tables). :class:`ImageDescriber` asks a vision
+toward the candidate, object colours from the RGB pixels, and a room type inferred from what
+the views show: by the learned room classifier (``rooms="learned"``, the agent's default:
+:mod:`agents.cog_ga.room_model`, fitted on train houses by ``scripts/fit_room_model.py``) or by
+the prior P(object | room) counted over train-split observations (``rooms="prior"``:
+``agents/cog_ga/data/room_prior.json``, written by ``scripts/fit_room_prior.py``); never the
+house's room labels at run time, never the scene generator's tables. :class:`ImageDescriber` asks a vision
 LLM about the RGB view instead, for RGB-only use.
 """
 
