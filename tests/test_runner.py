@@ -197,11 +197,13 @@ def test_weight_files_name_what_each_agent_loads(tmp_path) -> None:
     from agents.cog_ga.llm.embedded import ADAPTER_DIR
 
     names = {p.name for p in CogGAAgent.weight_files({})}
-    assert {"adapter_model.safetensors", "score_head.safetensors", "prompt.json"} <= names and len(names) == 4
+    assert names == {"adapter_model.safetensors", "score_head.safetensors", "prompt.json", "memory.json",
+                     "room_model.json"}  # the describer's learned room classifier decides what the LLM reads
     assert {p.name for p in CogGARulesAgent.weight_files({})} == names - {"adapter_model.safetensors",
                                                                            "score_head.safetensors", "prompt.json"}
-    assert CogGAAgent.weight_files({"adapter": None, "memory": None}) == []
-    assert CogGARulesAgent.weight_files({"reflection": "off"}) == []  # (-) reflection reads no memory
+    assert CogGAAgent.weight_files({"adapter": None, "memory": None, "rooms": "prior"}) == []
+    assert [p.name for p in CogGAAgent.weight_files({"adapter": None, "memory": None})] == ["room_model.json"]
+    assert CogGARulesAgent.weight_files({"reflection": "off", "rooms": "prior"}) == []  # (-) reflection: no memory
     folder = tmp_path / "adapter"
     shutil.copytree(ADAPTER_DIR, folder)
     kwargs = {"adapter": str(folder)}
