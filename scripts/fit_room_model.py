@@ -52,7 +52,7 @@ def collect(split: str, start: int, episodes: int, steps: int, resolution: int, 
             if room is not None:
                 rows["here"].append((here.features, room.room_type, env.house.scene_id, here.room))
             ends = to_world(pose, obs["candidates"])
-            for d in describer.describe(obs):
+            for d in describer.describe(obs, here):
                 room = layout.room_at(float(ends[d.index][0]), float(ends[d.index][1]))
                 if room is not None:
                     rows["candidate"].append((d.features, room.room_type, env.house.scene_id, d.room))

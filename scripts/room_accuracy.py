@@ -33,7 +33,7 @@ def step_pairs(pose: list[float], offered: list[list[float]], descriptions: list
         if m is None or not len(ends):
             continue
         k = int(np.argmin(np.abs(dists - float(m["dist"]))))
-        out.append((ends[k].tolist(), m["room"].replace(" room", "") if m["room"] == "unknown room" else m["room"]))
+        out.append((ends[k].tolist(), "unknown" if m["room"] == "unknown room" else m["room"]))
     return out
 
 
@@ -42,6 +42,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("run", help="an agent's record folder with traces (episodes.jsonl, traces/)")
     p.add_argument("--split", default=None, help="the run's split (default: from run.json)")
     args = p.parse_args(argv)
+    from scripts.fit_room_model import score
     from vlnce_gym.episodes.splits import EpisodeSource
 
     run = Path(args.run)
@@ -50,8 +51,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     split = args.split or json.loads((run / "run.json").read_text())["split"]
     source = EpisodeSource(split)
-    counts: Counter = Counter()
-    confusion: Counter = Counter()
+    pairs: list[tuple[str, str]] = []  # (the house's room, the room the trace named)
     for line in (run / "episodes.jsonl").read_text().splitlines():
         rec = json.loads(line)
         if not isinstance(rec.get("trace"), str) or not (run / rec["trace"]).exists():
@@ -62,17 +62,13 @@ def main(argv: list[str] | None = None) -> int:
         for step, pose, offered in zip(steps, rec["poses"], rec["offered"]):
             for xy, said in step_pairs(pose, offered, step["descriptions"]):
                 room = house.layout.room_at(*xy)
-                truth = room.room_type if room is not None else "outside"
-                kind = "unknown" if said == "unknown" else ("right" if said == truth else "wrong")
-                counts[kind] += 1
-                confusion[(truth, said)] += 1
-    total = sum(counts.values())
-    named = counts["right"] + counts["wrong"]
-    print(json.dumps({"run": str(run), "split": split, "candidates": total,
-                      "right": round(counts["right"] / max(1, total), 3),
-                      "wrong": round(counts["wrong"] / max(1, total), 3),
-                      "unknown": round(counts["unknown"] / max(1, total), 3),
-                      "right_when_named": round(counts["right"] / max(1, named), 3),
+                pairs.append((room.room_type if room is not None else "outside", said))
+    truth, said = [t for t, _ in pairs], [s for _, s in pairs]
+    right = sum(t == s for t, s in pairs)
+    named = sum(s != "unknown" for s in said)
+    confusion = Counter(pairs)
+    print(json.dumps({"run": str(run), "split": split, "candidates": len(pairs), **score(said, truth),
+                      "right_when_named": round(right / max(1, named), 3),
                       "most_confused": [f"{t} said {s}: {n}" for (t, s), n in confusion.most_common(40)
                                         if t != s and s != "unknown"][:8]}, indent=1))
     return 0

@@ -53,7 +53,6 @@ class ReferenceTrackerCogGA(CogGAAgent):
         if tracking not in ("reference", "rules"):
             raise ValueError(f"tracking must be 'reference' or 'rules', got {tracking!r}.")
         super().__init__(**kwargs)
-        self.tracking = tracking
         from vlnce_gym.episodes.splits import EpisodeSource
 
         self._source = EpisodeSource(split, None, 0.18)
@@ -62,6 +61,8 @@ class ReferenceTrackerCogGA(CogGAAgent):
         self._map: list[int] = []
         self._path = np.zeros((0, 2))
         self._progress = 0
+        if tracking == "reference":
+            self.processor.is_complete = self._oracle_complete  # the processor lives as long as the agent
 
     def reset(self, obs: dict, info: dict | None = None) -> None:
         super().reset(obs, info)
@@ -75,8 +76,6 @@ class ReferenceTrackerCogGA(CogGAAgent):
         self._map = step_map(aligned, [s.text for s in self.processor.subs])
         self._path = np.asarray(info["reference_path"], float)
         self._progress = 0
-        if self.tracking == "reference":
-            self.processor.is_complete = self._oracle_complete
 
     def prepare(self, obs: dict, info: dict | None = None) -> dict:
         if info is not None and "agent_pose" in info:

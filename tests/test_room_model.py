@@ -51,6 +51,8 @@ def test_model_file_round_trip_and_clear_errors(tmp_path):
     obs = {"semantic": sem, "depth": np.full((4, 8, 8, 1), 2.0, np.float32), "rgb": np.zeros((4, 8, 8, 3), np.uint8),
            "candidates": np.array([[0.0, 2.0, 1.0]])}
     assert [d.room for d in describer.describe(obs)] == ["kitchen"] and describer.describe_here(obs).room == "kitchen"
+    given = describer.describe(obs, describer.describe_here(obs))  # the agent hands its own place over
+    assert [(d.room, d.features.tolist()) for d in given] == [(d.room, d.features.tolist()) for d in describer.describe(obs)]
     (tmp_path / "bad.json").write_text("{}")
     with pytest.raises(ValueError, match="fit_room_model"):
         RoomModel.load(tmp_path / "bad.json")

@@ -183,8 +183,8 @@ class CogGAAgent(AgentBase):
 
     def prepare(self, obs: dict, info: dict | None = None) -> dict:
         """Describe, update the map, advance and rationalize the sub-instruction, recall memories."""
-        descs = self.describer.describe(obs)
         here = self.describer.describe_here(obs)
+        descs = self.describer.describe(obs, here)
         if self._t > 0:
             self.map.add_place(here.room, here.categories[:6])
             self.map.link_last_move()

@@ -236,15 +236,14 @@ class SemanticDescriber:
             desc.objects.append(f"{color} {name}".strip())
             desc.categories.append(name)
             desc.object_depth[name] = round(dist, 2)
-        # the room a candidate leads into: objects around and beyond its end count most
-        close = [(n, 1.0 if dist >= distance - 0.75 else 0.4) for dist, n, _ in found if dist < distance + 3.0]
         if here is None:
             here = self.describe_here(obs).features
         desc.features = candidate_input(room_features([(dist, n) for dist, n, _ in found], distance, d[d > 0],
                                                       OBJECT_NAMES), here)
         if self.room_model is not None:
             desc.room, desc.room_probs = self.room_model.candidate.room(desc.features)
-        else:
+        else:  # the room a candidate leads into: objects around and beyond its end count most
+            close = [(n, 1.0 if dist >= distance - 0.75 else 0.4) for dist, n, _ in found if dist < distance + 3.0]
             desc.room = infer_room([n for n, w in close if w == 1.0] or [n for n, _ in close] or desc.categories)
             desc.room_probs = room_probabilities([n for n, _ in close], [w for _, w in close])
         floor = near & (s == CATEGORIES.index("floor")) & (np.abs(d - distance) < 1.5)
@@ -252,13 +251,14 @@ class SemanticDescriber:
             desc.floor_color = nearest_color(c[floor].mean(axis=0), self.floor_palette)
         return desc
 
-    def describe(self, obs: dict) -> list[WaypointDescription]:
-        """One description per valid candidate."""
+    def describe(self, obs: dict, here: WaypointDescription | None = None) -> list[WaypointDescription]:
+        """One description per valid candidate (``here``: :meth:`describe_here` of the same ``obs``,
+        when the caller has it already; computed otherwise)."""
         if "semantic" not in obs or "depth" not in obs:
             raise ValueError("SemanticDescriber needs the semantic and depth views: keep "
                              "sensor.semantic and sensor.depth on, or use ImageDescriber (vision LLM).")
         out = []
-        here = self.describe_here(obs).features
+        here = (here or self.describe_here(obs)).features
         for i, ((h, dist, _), ok) in enumerate(zip(obs["candidates"], valid_mask(obs["candidates"]), strict=True)):
             if ok:
                 out.append(self.describe_direction(obs, float(h), float(dist), i, here))
