@@ -4,10 +4,13 @@ intervals and McNemar's exact test, each run against a reference run of the same
     python -m scripts.pair_runs docs/results/ablation_trained/Cog-GA_full \\
         docs/results/ablation_trained/rationalization_own docs/results/ablation_trained/cognitive_map_own
     python -m scripts.pair_runs runs/eval/a/cog-ga runs/eval/b/cog-ga --episodes 0:150 --markdown pairs.md
+    python -m scripts.pair_runs docs/results/headline_test/cog-ga docs/results/test_human_rooms/cog-ga --wordings
 
 The first folder is the reference (B in every row); each folder is a run folder (``episodes.jsonl``
 with its ``run.json``). Only episode indices in both runs (and in ``--episodes``) are paired, and
-runs of different splits, or whose common indices name other routes, are refused. A reading tool:
+runs of different splits, or whose common indices name other routes, are refused; with ``--wordings``,
+runs of the same routes in other words (``test_human`` or ``test_human_generated`` against ``test@v3``,
+``val_unseen@v1`` against ``val_unseen``) are paired too, still route by route. A reading tool:
 it runs nothing and chooses nothing, so reading test records with it is allowed; the protocol
 still makes choices on validation splits only.
 """
@@ -41,9 +44,19 @@ def load_run(folder: Path) -> tuple[str, dict[int, dict]]:
     return str(meta.get("split", "?")), ok_records(load_records(folder / "episodes.jsonl"))
 
 
-def pair_table(folders: list[Path], episodes: range | None = None) -> str:
+def routes_of(split: str) -> str:
+    """The route set a split words: 'test' for 'test@v3', 'test_human' and 'test_human_generated'."""
+    base = split.partition("@")[0]
+    for suffix in ("_human_generated", "_human"):
+        if base.endswith(suffix):
+            return base[:-len(suffix)]
+    return base
+
+
+def pair_table(folders: list[Path], episodes: range | None = None, wordings: bool = False) -> str:
     """The Markdown table: one line per run (its SR / SPL on the episodes it shares with the
-    reference), then one paired line per run against the reference (``folders[0]``)."""
+    reference), then one paired line per run against the reference (``folders[0]``). With
+    ``wordings``, runs of splits that word the same routes differently pair as well."""
     runs = {}
     for folder in folders:
         split, records = load_run(folder)
@@ -53,9 +66,12 @@ def pair_table(folders: list[Path], episodes: range | None = None) -> str:
     ref = str(folders[0])
     ref_split, ref_records = runs[ref]
     for name, (split, records) in runs.items():
-        if split != ref_split:
+        same = routes_of(split) == routes_of(ref_split) if wordings else split == ref_split
+        if not same:
+            hint = "" if wordings or routes_of(split) != routes_of(ref_split) else \
+                " (the same routes in other words: add --wordings)"
             raise ValueError(f"{name} ran split {split!r} but the reference {ref} ran {ref_split!r}; "
-                             "pair runs of the same split.")
+                             f"pair runs of the same split{hint}.")
         for i in set(records) & set(ref_records):
             if records[i].get("episode_id") != ref_records[i].get("episode_id"):
                 raise ValueError(f"episode index {i} is route {records[i].get('episode_id')!r} in {name} but "
@@ -68,7 +84,9 @@ def pair_table(folders: list[Path], episodes: range | None = None) -> str:
         per_run.append([name, len(common), f"{sr:.3f}", f"{spl:.3f}"])
     records = {name: r for name, (_, r) in runs.items()}
     paired = paired_rows(records, [(name, ref) for name in runs if name != ref])
-    return "\n\n".join([f"split {ref_split}; reference (B): {ref}",
+    splits = sorted({split for split, _ in runs.values()})
+    head = f"split {ref_split}" if len(splits) == 1 else f"splits {', '.join(splits)} (the same routes, other words)"
+    return "\n\n".join([f"{head}; reference (B): {ref}",
                         markdown_table(["run", "episodes", "SR", "SPL"], per_run), markdown_table(PAIRED_HEAD, paired)])
 
 
@@ -78,12 +96,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--episodes", type=_range, default=None, metavar="START:STOP",
                    help="pair only these episode indices (half-open)")
     p.add_argument("--markdown", default=None, help="also write the table to this file")
+    p.add_argument("--wordings", action="store_true",
+                   help="also pair runs of splits that word the same routes differently (test_human with test@v3)")
     args = p.parse_args(argv)
     if len(args.runs) < 2:
         print("pair_runs: name a reference run and at least one run to pair with it.", file=sys.stderr)
         return 2
     try:
-        table = pair_table(args.runs, args.episodes)
+        table = pair_table(args.runs, args.episodes, args.wordings)
     except ValueError as err:
         print(f"pair_runs: {err}", file=sys.stderr)
         return 2

@@ -41,3 +41,19 @@ def test_refuses_runs_of_other_splits_or_routes(tmp_path, capsys):
     assert pair_runs.main([str(ref), str(tmp_path / "missing")]) == 2
     assert "holds no episodes.jsonl" in capsys.readouterr().err
     assert pair_runs.main([str(ref)]) == 2
+
+
+def test_wordings_pairs_the_same_routes_in_other_words(tmp_path, capsys):
+    ref = make_run(tmp_path / "v3", "test@v3", [1, 0, 1, 0])
+    hand = make_run(tmp_path / "hand", "test_human", [1, 1, 1, 0])
+    assert pair_runs.main([str(ref), str(hand)]) == 2
+    assert "add --wordings" in capsys.readouterr().err
+    assert pair_runs.main([str(ref), str(hand), "--wordings"]) == 0
+    table = capsys.readouterr().out
+    assert table.startswith("splits test@v3, test_human (the same routes, other words)")
+    assert f"| {hand} - {ref} | 4 | +0.25 [" in table and "| 1 / 0, p=1.000 |" in table
+    assert pair_runs.main([str(ref), str(make_run(tmp_path / "val", "val_unseen_human", [1, 0])), "--wordings"]) == 2
+    assert "ran split 'val_unseen_human' but the reference" in capsys.readouterr().err
+    assert pair_runs.main([str(ref), str(make_run(tmp_path / "moved", "test_human", [1, 0], ids=[0, 5])),
+                           "--wordings"]) == 2
+    assert "episode index 1 is route 5" in capsys.readouterr().err
