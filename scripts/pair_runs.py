@@ -24,6 +24,7 @@ from pathlib import Path
 
 from agents.runner import load_records
 from agents.tables import PAIRED_HEAD, markdown_table, ok_records, paired_rows
+from vlnce_gym.episodes.splits import parse_split
 
 
 def _range(text: str) -> range:
@@ -46,7 +47,7 @@ def load_run(folder: Path) -> tuple[str, dict[int, dict]]:
 
 def routes_of(split: str) -> str:
     """The route set a split words: 'test' for 'test@v3', 'test_human' and 'test_human_generated'."""
-    base = split.partition("@")[0]
+    base = parse_split(split)[0]
     for suffix in ("_human_generated", "_human"):
         if base.endswith(suffix):
             return base[:-len(suffix)]
@@ -66,10 +67,9 @@ def pair_table(folders: list[Path], episodes: range | None = None, wordings: boo
     ref = str(folders[0])
     ref_split, ref_records = runs[ref]
     for name, (split, records) in runs.items():
-        same = routes_of(split) == routes_of(ref_split) if wordings else split == ref_split
-        if not same:
-            hint = "" if wordings or routes_of(split) != routes_of(ref_split) else \
-                " (the same routes in other words: add --wordings)"
+        same_routes = routes_of(split) == routes_of(ref_split)
+        if split != ref_split and not (wordings and same_routes):
+            hint = " (the same routes in other words: add --wordings)" if same_routes else ""
             raise ValueError(f"{name} ran split {split!r} but the reference {ref} ran {ref_split!r}; "
                              f"pair runs of the same split{hint}.")
         for i in set(records) & set(ref_records):
