@@ -135,6 +135,9 @@ def build_parser(prog: str) -> argparse.ArgumentParser:
     p.add_argument("--checkpoint", default=None, help="checkpoint for the agents that take one (cma)")
     p.add_argument("--split", default="val_unseen")
     p.add_argument("--episodes", type=_int_at_least(1), default=20, help="first N episodes of the split")
+    p.add_argument("--start", type=_int_at_least(0), default=0,
+                   help="begin at this episode: run episodes START .. EPISODES-1 (e.g. the part of a split no "
+                        "choice was made on)")
     p.add_argument("--workers", type=_int_at_least(1), default=1, help="local processes (or Ray actors with --ray)")
     p.add_argument("--ray", nargs="?", const=True, default=None, metavar="ADDRESS",
                    help="run on Ray: no address = start a local instance; 'auto' or ray://host:port")
@@ -215,7 +218,7 @@ def main(argv: list[str] | None = None, prog: str = "vlnce-compare") -> int:
         for a, spec in agents.items():
             summaries.append(evaluate(spec, run_dir(out, a), args.split, args.episodes, args.workers, env_kwargs,
                                       kwargs[a], args.seed, progress=not args.quiet, ray=args.ray,
-                                      episode_timeout=args.episode_timeout, name=a))
+                                      episode_timeout=args.episode_timeout, name=a, start=args.start))
     except (ValueError, TypeError) as err:
         print(f"{prog}: {' '.join(str(err).split())}", file=sys.stderr)
         return 2

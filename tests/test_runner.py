@@ -212,3 +212,16 @@ def test_weight_files_name_what_each_agent_loads(tmp_path) -> None:
     with (folder / "score_head.safetensors").open("ab") as f:
         f.write(b"\0")
     assert weights_fingerprint(CogGAAgent, kwargs) != before
+
+
+def test_start_runs_only_the_tail_and_resumes_into_the_whole(tmp_path) -> None:
+    """``start`` runs episodes start .. episodes-1 only; a later run from 0 adds the head without re-running the tail."""
+    tail = evaluate("forward", tmp_path / "a", episodes=4, start=2, env_kwargs=FAST, progress=False)
+    assert sorted(load_records(tmp_path / "a" / "episodes.jsonl")) == [2, 3]
+    assert tail["episodes"] == 2 and tail["complete"] and tail["episodes_run"] == 2
+    whole = evaluate("forward", tmp_path / "a", episodes=4, env_kwargs=FAST, progress=False)
+    assert whole["episodes_run"] == 2 and whole["episodes"] == 4 and whole["complete"]
+    same = evaluate("forward", tmp_path / "b", episodes=4, env_kwargs=FAST, progress=False)
+    assert whole["sr"] == same["sr"] and whole["spl"] == same["spl"]
+    with pytest.raises(ValueError, match="--start"):
+        evaluate("forward", tmp_path / "c", episodes=4, start=4, env_kwargs=FAST, progress=False)

@@ -110,7 +110,7 @@ def _check_counts(episodes, workers, episode_timeout) -> None:
 def evaluate(agent_spec: str, out_dir: str | Path, split: str = "val_unseen", episodes: int = 20,
              workers: int = 1, env_kwargs: dict | None = None, agent_kwargs: dict | None = None,
              seed: int = 0, progress: bool = True, ray: bool | str | None = None,
-             episode_timeout: float | None = None, name: str | None = None) -> dict:
+             episode_timeout: float | None = None, name: str | None = None, start: int = 0) -> dict:
     """Evaluate one agent on the first ``episodes`` episodes of a split (resumable).
 
     Args:
@@ -129,6 +129,8 @@ def evaluate(agent_spec: str, out_dir: str | Path, split: str = "val_unseen", ep
             recorded as failed with that cause and the run goes on.
         name: The agent's name in summaries and tables (default ``agent_spec``), e.g.
             ``cma-seed1`` for one of several checkpoints of the same agent.
+        start: Evaluate episodes ``start`` .. ``episodes - 1`` only (e.g. the part of a split that
+            no choice was made on); the summary covers that range.
 
     Returns:
         The summary: metric means over the finished episodes, failed count and first error.
@@ -138,6 +140,8 @@ def evaluate(agent_spec: str, out_dir: str | Path, split: str = "val_unseen", ep
         WorkerStartupError / RunAborted: every episode would fail for the cause named.
     """
     _check_counts(episodes, workers, episode_timeout)
+    if isinstance(start, bool) or not isinstance(start, int) or not 0 <= start < episodes:
+        raise ValueError(f"--start must be a whole number from 0 to --episodes - 1 ({episodes - 1}), got {start!r}.")
     env_kwargs = dict(env_kwargs or {}, split=split)
     agent_kwargs = dict(agent_kwargs or {})
     cls = check_agent(agent_spec, agent_kwargs)
@@ -159,8 +163,9 @@ def evaluate(agent_spec: str, out_dir: str | Path, split: str = "val_unseen", ep
             check_same_run(out, settings)
         write_json_atomic(out / "run.json", settings, indent=1)
         done = {i: r for i, r in records.items() if "error" not in r}
-        todo = [i for i in range(episodes) if i not in done]
-        bar = tqdm(total=episodes, initial=episodes - len(todo), desc=name, disable=not progress, unit="ep")
+        todo = [i for i in range(start, episodes) if i not in done]
+        bar = tqdm(total=episodes - start, initial=episodes - start - len(todo), desc=name, disable=not progress,
+                   unit="ep")
         finished: list[dict] = []
 
         def record(r: dict) -> None:
@@ -188,10 +193,10 @@ def evaluate(agent_spec: str, out_dir: str | Path, split: str = "val_unseen", ep
             bar.close()
             wall = time.perf_counter() - t_start
             records = log.compact()
-            rows = [records[i] for i in range(episodes) if i in records]
+            rows = [records[i] for i in range(start, episodes) if i in records]
             summary = summarize_records(rows, name, split)
             summary.update(wall_seconds=wall, episodes_run=len(finished), workers=workers, backend=backend.name,
-                           complete=len(rows) == episodes)
+                           complete=len(rows) == episodes - start)
             if finished and wall > 0:
                 summary["episodes_per_minute"] = 60.0 * len(finished) / wall
             write_json_atomic(out / "summary.json", summary)
