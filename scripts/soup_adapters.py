@@ -74,6 +74,8 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("adapters", nargs="+", help="planner adapter folders (LoRA weights, score head, config)")
     p.add_argument("--out", required=True, help="folder for the averaged adapter")
+    p.add_argument("--half", action="store_true",
+                   help="store the LoRA factors as float16 (half the size; the model still computes in float32)")
     args = p.parse_args(argv)
     folders = [Path(a) for a in args.adapters]
     try:
@@ -85,6 +87,10 @@ def main(argv: list[str] | None = None) -> int:
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    if args.half:
+        import torch
+
+        weights = {k: v.to(torch.float16) for k, v in weights.items()}
     save_file(weights, str(out / ADAPTER))
     save_file(head, str(out / HEAD))
     (out / CONFIG).write_text(json.dumps(config, indent=2) + "\n")
