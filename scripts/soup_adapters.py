@@ -18,10 +18,10 @@ import json
 import sys
 from pathlib import Path
 
+from agents.cog_ga.llm.embedded import PROMPT_SETTINGS, SCORE_HEAD, adapter_prompt
+
 ADAPTER = "adapter_model.safetensors"
-HEAD = "score_head.safetensors"
 CONFIG = "adapter_config.json"
-PROMPT = "prompt.json"
 #: the config fields every ingredient must share for the mean of their deltas to be one LoRA
 SHARED_CONFIG = ("r", "lora_alpha", "target_modules", "layers_to_transform", "use_rslora", "use_dora", "rank_pattern",
                  "alpha_pattern")
@@ -42,15 +42,14 @@ def soup(folders: list[Path]) -> tuple[dict, dict, dict]:
     if len(folders) < 2:
         raise ValueError("give at least two adapter folders to average.")
     for folder in folders:
-        missing = [name for name in (ADAPTER, HEAD, CONFIG) if not (folder / name).exists()]
+        missing = [name for name in (ADAPTER, SCORE_HEAD, CONFIG) if not (folder / name).exists()]
         if missing:
             raise ValueError(f"{folder} lacks {', '.join(missing)}: pass planner adapter folders "
                              "(as `train_planner train` writes them).")
     configs = [json.loads((f / CONFIG).read_text()) for f in folders]
     for key in SHARED_CONFIG:  # peft writes target_modules as a list in set order
         _same([sorted(v) if isinstance(v := c.get(key), list) else v for c in configs], key, folders)
-    prompts = [json.loads((f / PROMPT).read_text()) if (f / PROMPT).exists() else {} for f in folders]
-    _same(prompts, PROMPT + " (how the prompt was rendered in training)", folders)
+    _same([adapter_prompt(f) for f in folders], PROMPT_SETTINGS + " (how the prompt was rendered in training)", folders)
     weights = [load_file(str(f / ADAPTER)) for f in folders]
     _same([sorted(w) for w in weights], "their LoRA modules", folders)
     n = len(folders)
@@ -63,7 +62,7 @@ def soup(folders: list[Path]) -> tuple[dict, dict, dict]:
         else:
             raise ValueError(f"{folders[0] / ADAPTER} holds {key!r}, neither a lora_A nor a lora_B matrix; "
                              "only plain LoRA adapters can be averaged.")
-    heads = [load_file(str(f / HEAD)) for f in folders]
+    heads = [load_file(str(f / SCORE_HEAD)) for f in folders]
     head = {k: sum(h[k] for h in heads) / n for k in ("weight", "bias")}
     config = dict(configs[0], r=configs[0]["r"] * n, lora_alpha=configs[0]["lora_alpha"] * n)
     return out, head, config
@@ -92,10 +91,10 @@ def main(argv: list[str] | None = None) -> int:
 
         weights = {k: v.to(torch.float16) for k, v in weights.items()}
     save_file(weights, str(out / ADAPTER))
-    save_file(head, str(out / HEAD))
+    save_file(head, str(out / SCORE_HEAD))
     (out / CONFIG).write_text(json.dumps(config, indent=2) + "\n")
-    if (folders[0] / PROMPT).exists():
-        (out / PROMPT).write_text((folders[0] / PROMPT).read_text())
+    if (folders[0] / PROMPT_SETTINGS).exists():
+        (out / PROMPT_SETTINGS).write_text((folders[0] / PROMPT_SETTINGS).read_text())
     (out / "soup.json").write_text(json.dumps({"ingredients": [str(f) for f in folders], "rank": config["r"]},
                                               indent=1) + "\n")
     print(json.dumps({"out": str(out), "ingredients": len(folders), "rank": config["r"],

@@ -99,10 +99,12 @@ def check_env(env_kwargs: dict, episodes: int, records: dict[int, dict] | None =
     return n
 
 
-def _check_counts(episodes, workers, episode_timeout) -> None:
+def _check_counts(episodes, workers, episode_timeout, start=0) -> None:
     for name, value in (("episodes", episodes), ("workers", workers)):
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise ValueError(f"--{name} must be a whole number >= 1, got {value!r}.")
+    if isinstance(start, bool) or not isinstance(start, int) or not 0 <= start < episodes:
+        raise ValueError(f"--start must be a whole number from 0 to --episodes - 1 ({episodes - 1}), got {start!r}.")
     if episode_timeout is not None and not (isinstance(episode_timeout, (int, float)) and episode_timeout > 0):
         raise ValueError(f"--episode-timeout must be a number of seconds > 0, got {episode_timeout!r}.")
 
@@ -139,9 +141,7 @@ def evaluate(agent_spec: str, out_dir: str | Path, split: str = "val_unseen", ep
         ValueError: bad options (named), RunFolderBusy: another run holds ``out_dir``,
         WorkerStartupError / RunAborted: every episode would fail for the cause named.
     """
-    _check_counts(episodes, workers, episode_timeout)
-    if isinstance(start, bool) or not isinstance(start, int) or not 0 <= start < episodes:
-        raise ValueError(f"--start must be a whole number from 0 to --episodes - 1 ({episodes - 1}), got {start!r}.")
+    _check_counts(episodes, workers, episode_timeout, start)
     env_kwargs = dict(env_kwargs or {}, split=split)
     agent_kwargs = dict(agent_kwargs or {})
     cls = check_agent(agent_spec, agent_kwargs)
