@@ -59,15 +59,22 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--versions", default="2,3", help="generator versions, comma separated")
     p.add_argument("--episodes", type=int, default=200)
     p.add_argument("--out", default=None, help="JSON file for the shares and per-episode rows")
+    p.add_argument("--reading", default=None,
+                   help="the agent's reading option: learned (its default), prototypes or a reader file")
     args = p.parse_args(argv)
     try:
         versions = [int(v) for v in args.versions.split(",") if v]
     except ValueError:
         p.error(f"--versions must be comma-separated numbers such as 2,3, got {args.versions!r}.")
+    from agents.cog_ga.agent import DEFAULT_READING
+    from agents.cog_ga.embeddings import make_embedder
     from agents.cog_ga.instruction import InstructionProcessor
+    from agents.cog_ga.mentions import MentionFinder
+    from agents.cog_ga.reading import load_reader
 
-    processor = InstructionProcessor(llm=None)
-    out: dict = {"split": args.split}
+    reading = args.reading or DEFAULT_READING
+    processor = InstructionProcessor(llm=None, finder=MentionFinder(make_embedder("minilm"), reader=load_reader(reading)))
+    out: dict = {"split": args.split, "reading": reading}
     for v in versions:
         t0 = time.time()
         res = recall(load_episodes(args.split, v, args.episodes), processor)

@@ -35,10 +35,13 @@ from agents.cog_ga.memory import MemoryStream, optimal_distance
 from agents.cog_ga.mentions import MentionFinder
 from agents.cog_ga.planner import Planner, PlannerWeights
 from agents.cog_ga.planner_llm import ModelPlanner, PlannerInputs, here_text, stop_text
+from agents.cog_ga.reading import load_reader
 
 REFLECTION_MODES = ("frozen", "online", "off")
 PLANNERS = ("model", "rules")
 DEFAULT_ROOMS = "learned"  # the describer's room inference unless --agent-kwargs names one (shipped December 22nd)
+DEFAULT_READING = "learned"  # the instruction reading fitted on train (agents/cog_ga/reading.py)
+READINGS = ("learned", "prototypes")
 
 
 def default_memory_path() -> Path:
@@ -69,6 +72,11 @@ class CogGAAgent(AgentBase):
             from agents.cog_ga.room_model import ROOM_MODEL
 
             out.append(ROOM_MODEL if rooms == "learned" else Path(rooms))
+        reading = kwargs.get("reading", DEFAULT_READING)
+        if reading != "prototypes":
+            from agents.cog_ga.reading import READING
+
+            out.append(READING if reading == "learned" else Path(reading))
         return out + ([memory] if memory else [])
 
     def __init__(self, llm: str = "embedded", reflection: str = "frozen", memory: str | None = "default",
@@ -78,7 +86,8 @@ class CogGAAgent(AgentBase):
                  embedder: str = "minilm", weights: dict | None = None, stop_distance: float = 1.8,
                  max_steps: int = 15, trace: bool = True, llm_prompt: str = "short", llm_options: dict | None = None,
                  colors: str = "rendered", history_len: int = 2, stop_line: str = "auto",
-                 candidate_line: str = "auto", rooms: str = DEFAULT_ROOMS, seed: int = 0) -> None:
+                 candidate_line: str = "auto", rooms: str = DEFAULT_ROOMS, reading: str = DEFAULT_READING,
+                 seed: int = 0) -> None:
         """Build the agent; every option is a plain JSON value so ``--agent-kwargs`` can set it.
 
         ``planner``: "model" (the LLM's answer is the action) or "rules" (the fused baseline).
@@ -92,6 +101,9 @@ class CogGAAgent(AgentBase):
         or "auto" (the adapter's prompt.json; else "plain").
         ``rooms``: the describer's room inference, "prior" (P(object | room) counted on train),
         "learned" (the default: the room classifier fitted on train, ``scripts/fit_room_model.py``) or a model file.
+        ``reading``: how the instruction is read: "learned" (the default: the goal object, the rooms to
+        leave and extra synonyms fitted on train, ``scripts/fit_reading.py``), "prototypes" (the
+        last object named is the goal; leaving read against English prototypes) or a reader file.
         """
         if reflection not in REFLECTION_MODES:
             raise ValueError(f"reflection must be one of {REFLECTION_MODES}, got {reflection!r}.")
@@ -122,7 +134,8 @@ class CogGAAgent(AgentBase):
         self.embedder = make_embedder(embedder)
         self.describer = SemanticDescriber(colors=colors, rooms=rooms)
         self.processor = InstructionProcessor(self.llm, rationalize_with_llm=rw, split_with_llm=not small,
-                                              rationalization=rationalization, finder=MentionFinder(self.embedder))
+                                              rationalization=rationalization,
+                                              finder=MentionFinder(self.embedder, reader=load_reader(reading)))
         unknown = set(weights or {}) - set(PlannerWeights.__dataclass_fields__)
         if unknown:
             raise ValueError(f"unknown planner weight(s) {sorted(unknown)}; valid: {sorted(PlannerWeights.__dataclass_fields__)}")

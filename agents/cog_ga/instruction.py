@@ -23,11 +23,14 @@ from __future__ import annotations
 
 import functools
 import re
+
+import numpy as np
 from dataclasses import dataclass, field
 
 from agents.cog_ga import prompts
 from agents.cog_ga.describer import WaypointDescription
-from agents.cog_ga.mentions import MentionFinder, tokens
+from agents.cog_ga.mentions import CONTEXT_SKIP, MentionFinder, tokens
+from agents.cog_ga.reading import goal_rows
 
 # clause boundaries: sentence ends, ';', and ', then' / 'then' / ', and' / 'and' / ',' unless the
 # next word starts a noun phrase ("the sofa and the tv" stays one clause)
@@ -160,6 +163,7 @@ class InstructionProcessor:
         self.rationalize_with_llm = rationalize_with_llm
         self.max_steps_per_sub = max_steps_per_sub
         self.subs: list[SubInstruction] = []
+        self.all_steps: list[SubInstruction] = []
         self.i = 0
         self.instruction = ""
         self.split_fallbacks = 0
@@ -194,14 +198,30 @@ class InstructionProcessor:
                     sub.where, sub.where_floor = nxt.where, nxt.where_floor
                 elif sub.what and prev is not None and not sub.stop:
                     sub.where, sub.where_floor = prev.where, prev.where_floor
+        self.all_steps = list(self.subs)  # before the steps after the last STOP are cut
         stop_at = max((k for k, s in enumerate(self.subs) if s.stop), default=len(self.subs) - 1)
         self.subs = self.subs[: stop_at + 1]
         self.subs[-1].is_last = True
         last = self.subs[-1]
+        goal = self.read_goal()
+        if goal is not None:
+            last.what, last.what_color = goal.name, goal.color
         if not last.where:  # "stop by the sink in the bathroom" names it; else the previous room
             prev = next((s.where for s in reversed(self.subs[:-1]) if s.where), "")
             last.where, last.where_floor = prev, next((s.where_floor for s in reversed(self.subs[:-1]) if s.where), "")
         return self.subs
+
+    def goal_rows(self) -> tuple[np.ndarray, list]:
+        """:func:`~agents.cog_ga.reading.goal_rows` of this instruction's steps."""
+        steps = [(tokens(s.text), self.finder.find(s.text), s.stop) for s in self.all_steps]
+        return goal_rows(steps, self.finder.embedder.encode, CONTEXT_SKIP)
+
+    def read_goal(self):
+        """The object mention the finder's learned reader scores as the goal (None without one)."""
+        if self.finder.reader is None:
+            return None
+        rows, mentions = self.goal_rows()
+        return mentions[int(np.argmax(self.finder.reader.goal_scores(rows)))] if mentions else None
 
     @property
     def current(self) -> SubInstruction:

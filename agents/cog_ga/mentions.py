@@ -98,6 +98,7 @@ MOVE_PROTOTYPES = ("walk to it", "go past it", "turn left", "turn right", "go th
 REFERENCE_PROTOTYPES = ("near it", "next to it", "by it", "beside it", "close to it", "beyond it", "under it",
                         "in front of it", "opposite it", "alongside it", "and it", "below it", "above it")
 _NOT_CONTEXT = {"the", "a", "an", "your", "that", "is"} | FLOOR_WORDS
+CONTEXT_SKIP = _NOT_CONTEXT | set(COLOR_WORDS)  # words a mention's context leaves out
 _TOKEN = re.compile(r"[a-z]+")
 
 
@@ -127,16 +128,41 @@ def tokens(text: str) -> list[str]:
     return _TOKEN.findall(text.lower())
 
 
+def candidate_spans(words: list[str], exact=()) -> list[tuple[int, int, str]]:
+    """The 1-3 word spans that may name something: (start, end, phrase), longest first; a span
+    starting or ending with a function word only when it is a known name (``exact``)."""
+    spans = []
+    for n in (3, 2, 1):
+        for i in range(len(words) - n + 1):
+            span = words[i:i + n]
+            phrase = " ".join(span)
+            if (span[0] in FUNCTION_WORDS or span[-1] in FUNCTION_WORDS) and phrase not in exact:
+                continue
+            if any(w in COLOR_WORDS or w in COLOR_SYNONYMS for w in span):
+                continue
+            if span[-1] in SHADE_WORDS and i + n < len(words) and _is_color(words[i + n]):
+                continue  # "the light grey sofa": a shade, not a lamp
+            spans.append((i, i + n, phrase))
+    return spans
+
+
 class MentionFinder:
     """Finds the rooms/objects a text names by sentence-embedding similarity (see the module docstring)."""
 
-    def __init__(self, embedder, threshold: float = 0.8) -> None:
-        """``embedder`` has ``encode(list[str]) -> (N, d)`` normalised rows (MiniLM or the hash stand-in)."""
+    def __init__(self, embedder, threshold: float = 0.8, reader=None) -> None:
+        """``embedder`` has ``encode(list[str]) -> (N, d)`` normalised rows (MiniLM or the hash stand-in).
+
+        ``reader`` (a :class:`~agents.cog_ga.reading.Reader` fitted with this embedder) adds the
+        synonyms learned on train and decides which rooms are left; None keeps the prototypes.
+        """
         self.embedder, self.threshold = embedder, float(threshold)
+        self.reader = reader if reader is not None and reader.fits(embedder) else None
+        learned = self.reader.synonyms if self.reader is not None else {}
         self.labels: list[tuple[str, str, str]] = []  # (phrase, kind, canonical name)
         for kind, names in (("room", ROOM_NAMES), ("object", OBJECT_NAMES)):
             for name in names:
-                self.labels += [(p, kind, name) for p in (name, *SYNONYMS.get(name, ()))]
+                extra = tuple(p for p, n in learned.items() if n == name) if kind == "object" else ()
+                self.labels += [(p, kind, name) for p in (name, *SYNONYMS.get(name, ()), *extra)]
         self._exact = {p: (k, n) for p, k, n in self.labels}
         self._label_emb: np.ndarray | None = None
 
@@ -153,19 +179,7 @@ class MentionFinder:
     def find(self, text: str) -> list[Mention]:
         """The mentions of ``text`` in order, with colours and the leave flag."""
         words = tokens(text)
-        spans = []
-        for n in (3, 2, 1):
-            for i in range(len(words) - n + 1):
-                span = words[i:i + n]
-                if span[0] in FUNCTION_WORDS and " ".join(span) not in self._exact:
-                    continue
-                if span[-1] in FUNCTION_WORDS and " ".join(span) not in self._exact:
-                    continue
-                if any(w in COLOR_WORDS or w in COLOR_SYNONYMS for w in span):
-                    continue
-                if span[-1] in SHADE_WORDS and i + n < len(words) and _is_color(words[i + n]):
-                    continue  # "the light grey sofa": a shade, not a lamp
-                spans.append((i, i + n, " ".join(span)))
+        spans = candidate_spans(words, self._exact)
         if not spans:
             return []
         found = []
@@ -193,7 +207,7 @@ class MentionFinder:
         self._colors(words, chosen)
         prev = 0
         for m in chosen:
-            before = [w for w in words[prev:m.start] if w not in _NOT_CONTEXT and w not in COLOR_WORDS][-4:]
+            before = [w for w in words[prev:m.start] if w not in CONTEXT_SKIP][-4:]
             prev = m.end
             m.context = " ".join(before)
             if before:
@@ -201,8 +215,14 @@ class MentionFinder:
                 m.reference = (m.kind == "object" and any(c.kind == "object" for c in chosen if c.end <= m.start)
                                and self._closer(text, REFERENCE_PROTOTYPES, STOP_PROTOTYPES + MOVE_PROTOTYPES))
                 m.stop = not m.reference and self._closer(text, STOP_PROTOTYPES, MOVE_PROTOTYPES)
-                m.leave = m.kind == "room" and self._closer(text, LEAVE_PROTOTYPES, ENTER_PROTOTYPES)
+                m.leave = m.kind == "room" and self.leaves(text)
         return chosen
+
+    def leaves(self, text: str) -> bool:
+        """Whether "<words before a room> it" asks to leave that room (the reader, else prototypes)."""
+        if self.reader is not None:
+            return self.reader.leave_score(self.embedder.encode([text])[0]) > 0
+        return self._closer(text, LEAVE_PROTOTYPES, ENTER_PROTOTYPES)
 
     @staticmethod
     def _colors(words: list[str], mentions: list[Mention]) -> None:
@@ -230,7 +250,7 @@ class MentionFinder:
         than to moving (sentence embeddings against short prototypes)."""
         mentions = self.find(text) if mentions is None else mentions
         words = tokens(text)
-        tail = [w for w in words[mentions[-1].end:] if w not in _NOT_CONTEXT and w not in COLOR_WORDS] \
+        tail = [w for w in words[mentions[-1].end:] if w not in CONTEXT_SKIP] \
             if mentions else words
         if any(m.stop for m in mentions):
             return True

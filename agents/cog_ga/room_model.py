@@ -81,8 +81,10 @@ class RoomClassifier:
         return {"rooms": self.rooms, "threshold": self.threshold, "weights": np.round(self.weights, 5).tolist()}
 
 
-def fit(x: np.ndarray, y: np.ndarray, n_rooms: int, l2: float = 1e-3, steps: int = 300) -> np.ndarray:
-    """Softmax-regression weights (rooms, features) by L-BFGS on the mean cross-entropy + ``l2``."""
+def fit(x: np.ndarray, y: np.ndarray, n_rooms: int, l2: float = 1e-3, steps: int = 300,
+        free: int = len(SCALARS)) -> np.ndarray:
+    """Softmax-regression weights (rooms, features) by L-BFGS on the mean cross-entropy + ``l2``
+    (the last ``free`` features, the scalars, are not penalised)."""
     import torch
 
     xt, yt = torch.tensor(x, dtype=torch.float64), torch.tensor(y, dtype=torch.long)
@@ -91,7 +93,7 @@ def fit(x: np.ndarray, y: np.ndarray, n_rooms: int, l2: float = 1e-3, steps: int
 
     def closure():
         opt.zero_grad()
-        loss = torch.nn.functional.cross_entropy(xt @ w.T, yt) + l2 * (w[:, :-len(SCALARS)] ** 2).sum()
+        loss = torch.nn.functional.cross_entropy(xt @ w.T, yt) + l2 * (w[:, :x.shape[1] - free] ** 2).sum()
         loss.backward()
         return loss
 
