@@ -40,10 +40,10 @@ def learn_synonyms(data, finder: MentionFinder, min_count: int, min_precision: f
     """Phrases of last sentences whose goal the finder misses, kept when they go with one
     category in ``min_count`` episodes at ``min_precision`` (counted over all episodes)."""
     total, per = collections.Counter(), collections.defaultdict(collections.Counter)
-    missed = set()
+    missed, known = set(), {p for p, _, _ in finder.labels}
     for e, _ in data:
         goal, last = e.info["goal_object"]["category"], e.info["sub_instructions"][-1]
-        phrases = {p for _, _, p in candidate_spans(tokens(last))} - set(finder._exact)
+        phrases = {p for _, _, p in candidate_spans(tokens(last))} - known
         for p in phrases:
             total[p] += 1
             per[p][goal] += 1
@@ -56,7 +56,7 @@ def learn_synonyms(data, finder: MentionFinder, min_count: int, min_precision: f
             out[p] = cat
     # a word that only modifies a longer name of the same object ("looking" of "looking glass",
     # "spinning" of "spinning chair") is not a name: "keep looking left" names no mirror
-    names = [(ph, c) for ph, c in out.items()] + [(ph, n) for ph, (k, n) in finder._exact.items() if k == "object"]
+    names = list(out.items()) + [(ph, n) for ph, k, n in finder.labels if k == "object"]
     return {p: c for p, c in out.items()
             if " " in p or not any(ph.startswith(p + " ") and n == c for ph, n in names)}
 

@@ -198,12 +198,14 @@ def test_weight_files_name_what_each_agent_loads(tmp_path) -> None:
 
     names = {p.name for p in CogGAAgent.weight_files({})}
     assert names == {"adapter_model.safetensors", "score_head.safetensors", "prompt.json", "memory.json",
-                     "room_model.json"}  # the describer's learned room classifier decides what the LLM reads
+                     "room_model.json",  # the describer's learned room classifier decides what the LLM reads
+                     "reading.json"}  # and the learned reading which step targets it reads
     assert {p.name for p in CogGARulesAgent.weight_files({})} == names - {"adapter_model.safetensors",
                                                                            "score_head.safetensors", "prompt.json"}
-    assert CogGAAgent.weight_files({"adapter": None, "memory": None, "rooms": "prior"}) == []
-    assert [p.name for p in CogGAAgent.weight_files({"adapter": None, "memory": None})] == ["room_model.json"]
-    assert CogGARulesAgent.weight_files({"reflection": "off", "rooms": "prior"}) == []  # (-) reflection: no memory
+    assert CogGAAgent.weight_files({"adapter": None, "memory": None, "rooms": "prior", "reading": "prototypes"}) == []
+    assert [p.name for p in CogGAAgent.weight_files({"adapter": None, "memory": None, "reading": "prototypes"})] == \
+        ["room_model.json"]
+    assert CogGARulesAgent.weight_files({"reflection": "off", "rooms": "prior", "reading": "prototypes"}) == []  # (-) reflection
     folder = tmp_path / "adapter"
     shutil.copytree(ADAPTER_DIR, folder)
     kwargs = {"adapter": str(folder)}

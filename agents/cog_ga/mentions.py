@@ -12,7 +12,9 @@ floor word ("the blue floor", "blue-tiled") qualifies the nearest room instead.
 Whether a mention is a room to *leave*, whether a clause asks to *stop* and whether an object only
 places the object before it ("the lamp *next to the bed*", a reference landmark) are read by
 meaning too: the words before each mention ("walk out of the", "and halt beside the", "near the")
-are compared, as "<words> it", with short English prototypes of each kind.
+are compared, as "<words> it", with short English prototypes of each kind. With a learned reader
+(:mod:`agents.cog_ga.reading`, the agents' default) leaving is its classifier's call instead, and
+its synonyms learned on train join the list.
 """
 
 from __future__ import annotations

@@ -93,7 +93,7 @@ def goal_rows(steps: list[tuple[list[str], list, bool]], embed, skip: set[str]) 
     the mentions they describe."""
     items, texts = [], []
     objects_total = sum(1 for _, ms, _ in steps for m in ms if m.kind == "object")
-    seen = 0
+    seen, n = 0, len(steps)
     for k, (words, mentions, stops) in enumerate(steps):
         objs = [m for m in mentions if m.kind == "object"]
         for j, m in enumerate(mentions):
@@ -102,7 +102,6 @@ def goal_rows(steps: list[tuple[list[str], list, bool]], embed, skip: set[str]) 
             seen += 1
             nxt = mentions[j + 1] if j + 1 < len(mentions) else None
             prv = mentions[j - 1] if j > 0 else None
-            n = len(steps)
             scalars = [k == n - 1, k == n - 2, 1.0 / (n - k), m is objs[-1], m is objs[0], seen == objects_total,
                        m.reference, m.stop, stops, nxt is not None and nxt.kind == "object" and nxt.start == m.end,
                        prv is not None and prv.kind == "object" and prv.end == m.start, m.name == "door", 1.0]
