@@ -20,9 +20,10 @@ from tqdm import tqdm
 
 from agents.cog_ga.embeddings import make_embedder
 from agents.cog_ga.instruction import InstructionProcessor
-from agents.cog_ga.mentions import CONTEXT_SKIP, MentionFinder, candidate_spans, tokens
+from agents.cog_ga.mentions import MentionFinder, candidate_spans, tokens
 from agents.cog_ga.reading import GOAL_SCALARS, Reader
 from agents.cog_ga.room_model import fit
+from scripts.goal_recall import recall
 from vlnce_gym.episodes.splits import EpisodeSource
 
 
@@ -98,20 +99,16 @@ def binary(x: np.ndarray, y: np.ndarray, free: int, l2: float) -> np.ndarray:
     return w[1] - w[0]
 
 
-def check(split: str, count: int, reader: Reader) -> dict:
+def check(split: str, count: int, reader: Reader, embedder) -> dict:
     """Goal and leave accuracy on ``split`` with the prototypes and with ``reader``."""
     data = list(episodes(split, 0, count))
-    embedder = make_embedder("minilm")
     out = {}
     for name, finder in (("prototypes", MentionFinder(embedder)), ("learned", MentionFinder(embedder, reader=reader))):
         proc = InstructionProcessor(None, split_with_llm=False, finder=finder)
-        right = 0
-        for e, _ in data:
-            proc.split(e.instruction_text)
-            right += proc.subs[-1].what == e.info["goal_object"]["category"]
+        goal = recall([e for e, _ in data], proc)["object"]
         texts, ys = leave_rows(data, finder)
         flags = [finder.leaves(t) for t in texts]
-        out[name] = {"goal": round(right / len(data), 3),
+        out[name] = {"goal": round(goal, 3),
                      "leave": round(float(np.mean(np.asarray(flags) == ys.astype(bool))), 3), "rooms": int(len(ys))}
     return {"split": split, "episodes": len(data), **out}
 
@@ -143,7 +140,7 @@ def main(argv: list[str] | None = None) -> int:
                         "leave_rows": int(len(ys)), "goal_rows": int(len(gy)), "synonyms": len(synonyms),
                         "min_count": args.min_count, "min_precision": args.min_precision, "l2": args.l2}
     if args.check:
-        reader.fitted_on["check"] = check(args.check, args.check_episodes, reader)
+        reader.fitted_on["check"] = check(args.check, args.check_episodes, reader, embedder)
     reader.save(args.out)
     print(reader.fitted_on)
     return 0

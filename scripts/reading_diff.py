@@ -21,6 +21,7 @@ from agents.cog_ga.embeddings import make_embedder
 from agents.cog_ga.instruction import InstructionProcessor
 from agents.cog_ga.mentions import MentionFinder
 from agents.cog_ga.reading import Reader
+from agents.runner.records import load_records
 from vlnce_gym.episodes.splits import EpisodeSource
 
 FIELDS = ("text", "where", "where_floor", "what", "what_color", "leave", "stop", "is_last")
@@ -65,17 +66,11 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def records(folder: Path) -> dict[int, dict]:
-    """A run folder's records by episode index."""
-    lines = (folder / "episodes.jsonl").read_text().splitlines()
-    return {r["episode_index"]: r for r in map(json.loads, filter(None, lines))}
-
-
 def splice(diff: Path, source: Path, target: Path, repeats: int) -> None:
     """Copy ``source``'s unchanged records (all but the first ``repeats``) and their traces to ``target``."""
     data = json.loads(diff.read_text())
     changed = set(data["changed"])
-    old = records(source)
+    old = load_records(source / "episodes.jsonl")
     unchanged = [i for i in sorted(old) if i not in changed and i < data["episodes"]]
     keep = unchanged[repeats:]
     data["repeats"] = unchanged[:repeats]
@@ -95,7 +90,7 @@ def splice(diff: Path, source: Path, target: Path, repeats: int) -> None:
 def verify(diff: Path, source: Path, target: Path) -> int:
     """Exit 0 iff every repeated episode took the same actions in both runs."""
     repeats = json.loads(diff.read_text())["repeats"]
-    old, new = records(source), records(target)
+    old, new = load_records(source / "episodes.jsonl"), load_records(target / "episodes.jsonl")
     differ = [i for i in repeats if old[i]["actions"] != new[i]["actions"]]
     print(f"{len(repeats) - len(differ)} of {len(repeats)} repeated episodes took the same actions"
           + (f"; differ: {differ}" if differ else ""))

@@ -35,13 +35,12 @@ from agents.cog_ga.memory import MemoryStream, optimal_distance
 from agents.cog_ga.mentions import MentionFinder
 from agents.cog_ga.planner import Planner, PlannerWeights
 from agents.cog_ga.planner_llm import ModelPlanner, PlannerInputs, here_text, stop_text
-from agents.cog_ga.reading import load_reader
+from agents.cog_ga.reading import load_reader, reading_file
 
 REFLECTION_MODES = ("frozen", "online", "off")
 PLANNERS = ("model", "rules")
 DEFAULT_ROOMS = "learned"  # the describer's room inference unless --agent-kwargs names one (shipped December 22nd)
 DEFAULT_READING = "learned"  # the instruction reading fitted on train (agents/cog_ga/reading.py)
-READINGS = ("learned", "prototypes")
 
 
 def default_memory_path() -> Path:
@@ -72,12 +71,8 @@ class CogGAAgent(AgentBase):
             from agents.cog_ga.room_model import ROOM_MODEL
 
             out.append(ROOM_MODEL if rooms == "learned" else Path(rooms))
-        reading = kwargs.get("reading", DEFAULT_READING)
-        if reading != "prototypes":
-            from agents.cog_ga.reading import READING
-
-            out.append(READING if reading == "learned" else Path(reading))
-        return out + ([memory] if memory else [])
+        reading = reading_file(kwargs.get("reading", DEFAULT_READING))
+        return out + ([reading] if reading else []) + ([memory] if memory else [])
 
     def __init__(self, llm: str = "embedded", reflection: str = "frozen", memory: str | None = "default",
                  memory_out: str | None = None, rationalization: bool = True, cognitive_map: bool = True,

@@ -23,13 +23,13 @@ from __future__ import annotations
 
 import functools
 import re
+from dataclasses import dataclass, field
 
 import numpy as np
-from dataclasses import dataclass, field
 
 from agents.cog_ga import prompts
 from agents.cog_ga.describer import WaypointDescription
-from agents.cog_ga.mentions import CONTEXT_SKIP, MentionFinder, tokens
+from agents.cog_ga.mentions import MentionFinder, tokens
 from agents.cog_ga.reading import goal_rows
 
 # clause boundaries: sentence ends, ';', and ', then' / 'then' / ', and' / 'and' / ',' unless the
@@ -214,7 +214,7 @@ class InstructionProcessor:
     def goal_rows(self) -> tuple[np.ndarray, list]:
         """:func:`~agents.cog_ga.reading.goal_rows` of this instruction's steps."""
         steps = [(tokens(s.text), self.finder.find(s.text), s.stop) for s in self.all_steps]
-        return goal_rows(steps, self.finder.embedder.encode, CONTEXT_SKIP)
+        return goal_rows(steps, self.finder.embedder.encode)
 
     def read_goal(self):
         """The object mention the finder's learned reader scores as the goal (None without one)."""

@@ -29,16 +29,18 @@ from pathlib import Path
 
 import numpy as np
 
+from agents.cog_ga.mentions import CONTEXT_SKIP
+
 READING = Path(__file__).parent / "data" / "reading.json"
 GOAL_SCALARS = ("last_step", "second_last_step", "steps_from_end", "last_in_step", "first_in_step",
                 "last_in_instruction", "reference", "stop_words", "step_stops", "object_follows",
                 "object_precedes", "door", "bias")
 
 
-def after_words(words: list[str], mention, following, skip: set[str], n: int = 4) -> str:
+def after_words(words: list[str], mention, following, n: int = 4) -> str:
     """Up to ``n`` content words between a mention and the next one, as "it <words>"."""
     end = following.start if following is not None else len(words)
-    return " ".join(["it", *[w for w in words[mention.end:end] if w not in skip][:n]])
+    return " ".join(["it", *[w for w in words[mention.end:end] if w not in CONTEXT_SKIP][:n]])
 
 
 @dataclass
@@ -83,11 +85,11 @@ class Reader:
         return float(self.leave_weights[:-1] @ context_embedding + self.leave_weights[-1])
 
     def goal_scores(self, x: np.ndarray) -> np.ndarray:
-        """Log-odds that each row of :func:`goal_features` is the instruction's goal object."""
+        """Log-odds that each row of :func:`goal_rows` is the instruction's goal object."""
         return x @ self.goal_weights
 
 
-def goal_rows(steps: list[tuple[list[str], list, bool]], embed, skip: set[str]) -> tuple[np.ndarray, list]:
+def goal_rows(steps: list[tuple[list[str], list, bool]], embed) -> tuple[np.ndarray, list]:
     """Features of every object mention of an instruction: ``steps`` are (words, mentions,
     the step asks to stop) in order; ``embed`` maps texts to normalised rows. Returns the rows and
     the mentions they describe."""
@@ -106,7 +108,7 @@ def goal_rows(steps: list[tuple[list[str], list, bool]], embed, skip: set[str]) 
                        m.reference, m.stop, stops, nxt is not None and nxt.kind == "object" and nxt.start == m.end,
                        prv is not None and prv.kind == "object" and prv.end == m.start, m.name == "door", 1.0]
             items.append((m, np.asarray(scalars, float)))
-            texts += [f"{m.context} it".strip(), after_words(words, m, nxt, skip)]
+            texts += [f"{m.context} it".strip(), after_words(words, m, nxt)]
     if not items:
         return np.zeros((0, 0)), []
     emb = embed(texts)
@@ -114,9 +116,15 @@ def goal_rows(steps: list[tuple[list[str], list, bool]], embed, skip: set[str]) 
     return rows, [m for m, _ in items]
 
 
-def load_reader(reading: str) -> Reader | None:
-    """The reader an agent's ``reading`` option names: "learned" (the shipped file), a file, or
+def reading_file(reading: str) -> Path | None:
+    """The file an agent's ``reading`` option names: "learned" (the shipped file), a file, or
     "prototypes" (None: the mention finder's prototypes and the last object named)."""
     if reading == "prototypes":
         return None
-    return Reader.load(None if reading == "learned" else reading)
+    return READING if reading == "learned" else Path(reading)
+
+
+def load_reader(reading: str) -> Reader | None:
+    """The reader of :func:`reading_file` (None for "prototypes")."""
+    file = reading_file(reading)
+    return None if file is None else Reader.load(file)
