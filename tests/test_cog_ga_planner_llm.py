@@ -75,3 +75,29 @@ def test_an_unreadable_answer_is_counted_and_the_fallback_marked():
     assert planner.unreadable == 1 and d.reason.startswith("fallback") and d.llm_choice is None
     with pytest.raises(RuntimeError, match="unreadable"):
         ModelPlanner(make_llm("scripted", choices=[-1])).decide(_inputs())
+
+
+class _ScoredLLM:
+    """A backend that scores every option with fixed log-probs (the embedded model's kind of answer)."""
+
+    name = "scored"
+
+    def __init__(self, scores: list[float]) -> None:
+        self.scores = scores
+
+    def choose(self, prompt: str, options: list[str]):
+        from agents.cog_ga.llm.base import Choice
+
+        return Choice(max(range(len(options)), key=self.scores.__getitem__), list(self.scores))
+
+
+def test_the_visited_offset_moves_a_close_choice_off_a_visited_waypoint():
+    """Option 1 (visited) leads option 2 by 0.5: an offset of -1 takes option 2, -0.25 keeps option 1;
+    the trace's scores are those that decided, the offset beside them; without marks nothing moves."""
+    llm = _ScoredLLM([-3.0, -0.5, -1.0])
+    assert ModelPlanner(llm).decide(_inputs()).action == 1
+    d = ModelPlanner(llm, visited_offset=-1.0).decide(_inputs())
+    assert (d.action, d.llm_choice, d.reason) == (4, 2, "llm")
+    assert d.scores["llm"] == [-3.0, -1.5, -1.0] and d.scores["visited_offset"] == [0.0, -1.0, 0.0]
+    assert ModelPlanner(llm, visited_offset=-0.25).decide(_inputs()).action == 1
+    assert ModelPlanner(llm, visited_offset=-1.0).decide(_inputs(visited=None)).action == 1

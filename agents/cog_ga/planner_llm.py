@@ -115,10 +115,14 @@ def option_of_action(action: int, descriptions: list[WaypointDescription]) -> in
 class ModelPlanner:
     """One counted LLM call per step; its answer is the action."""
 
-    def __init__(self, llm, fallback=None) -> None:
-        """``fallback``: a rules planner used only when an answer is unreadable (counted)."""
+    def __init__(self, llm, fallback=None, visited_offset: float = 0.0) -> None:
+        """``fallback``: a rules planner used only when an answer is unreadable (counted).
+        ``visited_offset``: added to the score of every option the cognitive map marks visited
+        (as the score head's STOP offset is to STOP's) where the backend scores every option;
+        a server that names its option is not changed."""
         self.llm = llm
         self.fallback = fallback
+        self.visited_offset = float(visited_offset)
         self.unreadable = 0
 
     def decide(self, inputs: PlannerInputs, fallback_args: dict | None = None) -> Decision:
@@ -126,9 +130,13 @@ class ModelPlanner:
         prompt, options = inputs.prompt(), inputs.options()
         choice = self.llm.choose(prompt, options)
         if 0 <= choice.index < len(options):
-            k = choice.index
+            k, scores = choice.index, {"llm": list(choice.scores)}
+            if self.visited_offset and inputs.visited is not None and len(choice.scores) == len(options):
+                offsets = [0.0] + [self.visited_offset if v else 0.0 for v in inputs.visited]
+                scores = {"llm": [s + o for s, o in zip(choice.scores, offsets)], "visited_offset": offsets}
+                k = max(range(len(options)), key=lambda i: scores["llm"][i])
             action = 0 if k == 0 else inputs.descriptions[k - 1].index + 1
-            return Decision(action, "llm", prompt, options, {"llm": list(choice.scores)}, k)
+            return Decision(action, "llm", prompt, options, scores, k)
         self.unreadable += 1
         if self.fallback is None or fallback_args is None:
             raise RuntimeError(f"the planner LLM ({self.llm.name}) gave an unreadable answer {choice.text!r} "

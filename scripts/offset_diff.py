@@ -1,0 +1,75 @@
+"""Which episodes of a recorded ``cog-ga`` run a new visited offset would play differently.
+
+    python -m scripts.offset_diff runs/eval/val330_read/cog-ga --visited-offset -1 --out runs/offset_diff_val.json \
+        --splice runs/eval/val330_read/cog-ga runs/eval/val330_visited/cog-ga
+
+Until its first changed choice an episode is the recorded one (the agent is deterministic), so an
+episode none of whose recorded steps would choose differently under the offset is played exactly
+as recorded: only the listed episodes need running. Each step's choice is re-read from its trace
+(``scores.llm``, less any offset recorded in ``scores.visited_offset``, plus the new offset on the
+options marked "(visited)"). ``--splice`` and ``--verify`` are those of :mod:`scripts.reading_diff`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from agents.cog_ga import prompts
+from agents.runner.records import load_records
+from scripts.reading_diff import splice, verify
+
+
+def step_changes(step: dict, offset: float) -> bool:
+    """Whether this recorded step's choice differs with ``offset`` on the visited options."""
+    scores = step.get("scores", {})
+    llm = scores.get("llm")
+    if not llm or step.get("reason") != "llm":
+        return False
+    old = scores.get("visited_offset", [0.0] * len(llm))
+    new = [s - o + (offset if prompts.PLANNER_VISITED in text else 0.0)
+           for s, o, text in zip(llm, old, step["options"])]
+    return max(range(len(new)), key=new.__getitem__) != step["llm_choice"]
+
+
+def changed_episodes(run: Path, offset: float) -> list[int]:
+    """Indices of the run's episodes with at least one step whose choice the offset changes."""
+    out = []
+    for i, rec in sorted(load_records(run / "episodes.jsonl").items()):
+        trace = run / rec.get("trace", f"traces/{i:05d}.json")
+        if not trace.is_file():
+            raise SystemExit(f"{trace} is missing: offset_diff reads each step's scores from the traces; "
+                             "run the evaluation with traces (the default).")
+        if any(step_changes(s, offset) for s in json.loads(trace.read_text())["steps"]):
+            out.append(i)
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("run", help="a recorded cog-ga run folder (episodes.jsonl + traces/)")
+    p.add_argument("--visited-offset", type=float, required=True)
+    p.add_argument("--out", required=True)
+    p.add_argument("--splice", nargs=2, metavar=("FROM", "TO"), default=None,
+                   help="as scripts.reading_diff --splice")
+    p.add_argument("--repeats", type=int, default=10)
+    p.add_argument("--verify", nargs=2, metavar=("FROM", "TO"), default=None,
+                   help="as scripts.reading_diff --verify")
+    args = p.parse_args(argv)
+    if args.verify:
+        return verify(Path(args.out), *map(Path, args.verify))
+    run = Path(args.run)
+    records = load_records(run / "episodes.jsonl")
+    changed = changed_episodes(run, args.visited_offset)
+    Path(args.out).write_text(json.dumps({"run": str(run), "visited_offset": args.visited_offset,
+                                          "episodes": max(records) + 1, "changed": changed}, indent=1) + "\n")
+    print(f"{len(changed)} of {len(records)} episodes of {run} choose differently at some step -> {args.out}")
+    if args.splice:
+        splice(Path(args.out), *map(Path, args.splice), repeats=args.repeats)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
