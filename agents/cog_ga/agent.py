@@ -41,7 +41,7 @@ REFLECTION_MODES = ("frozen", "online", "off")
 PLANNERS = ("model", "rules")
 DEFAULT_ROOMS = "learned"  # the describer's room inference unless --agent-kwargs names one (shipped December 22nd)
 DEFAULT_READING = "learned"  # the instruction reading fitted on train (agents/cog_ga/reading.py)
-DEFAULT_VISITED_OFFSET = 0.0  # the LLM planner's score offset for waypoints marked visited
+DEFAULT_VISITED_OFFSET = -1.0  # the LLM planner's score offset for waypoints marked visited (shipped December 24th)
 
 
 def default_memory_path() -> Path:
