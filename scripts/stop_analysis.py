@@ -7,7 +7,8 @@ Reads a run folder's ``episodes.jsonl`` and ``traces/`` (written by ``vlnce-eval
 ``vlnce-compare`` for the ``cog-ga`` and ``cog-ga-rules`` agents) and prints, as Markdown:
 (1) each episode's ending: success, a STOP that never came within the success distance (a
 premature or misplaced STOP), a STOP after passing the goal region, or no STOP before the step
-budget; (2) for the episodes that ended on STOP, success against whether the agent was on the
+budget, and how often its moves came back to a place it had already been (from the records'
+poses: within 1 m of any pose before the one it moved from); (2) for the episodes that ended on STOP, success against whether the agent was on the
 instruction's last sub-instruction and what STOP's option line said about the step's target
 ("the fridge 1.2 m away", "no fridge in sight", or no target).
 
@@ -46,6 +47,15 @@ def stop_kind(option: str) -> str:
 
 
 NEAR = 0.25  # m: a move ending this close to the best one counts as as good
+RETURN_RADIUS = 1.0  # m: a move ending this close to an earlier place (not the one just left) came back
+
+
+def returns(record: dict, radius: float = RETURN_RADIUS) -> tuple[int, int]:
+    """(moves that came back to an earlier place, moves) of one episode, from its poses."""
+    poses = [p[:2] for p in record.get("poses", [])]
+    back = sum(any((x - a) ** 2 + (y - b) ** 2 < radius ** 2 for a, b in poses[: i - 1])
+               for i, (x, y) in enumerate(poses) if i >= 2)
+    return back, max(0, len(poses) - 1)
 
 
 def row_tables(path: Path) -> None:
@@ -110,6 +120,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{run}: {n} episodes\n\n| ending | episodes | share |\n|---|---|---|")
     for name, count in ends.most_common():
         print(f"| {name} | {count} | {count / n:.3f} |")
+    print(f"\n| episodes | moves | moves back to an earlier place (< {RETURN_RADIUS:g} m) | share |\n|---|---|---|---|")
+    for name, group in (("successes", [r for r in records if r["sr"]]), ("failures", [r for r in records if not r["sr"]])):
+        back, moves = (sum(x) for x in zip(*(returns(r) for r in group))) if group else (0, 0)
+        print(f"| {name} | {moves} | {back} | {back / max(1, moves):.3f} |")
     stops, missing = collections.Counter(), 0
     for r in records:
         trace = run / "traces" / f"{r['episode_index']:05d}.json"

@@ -46,3 +46,15 @@ def test_row_tables_give_the_teachers_stop_rate_and_move_gaps(tmp_path, capsys):
     assert "2 move rows: runner-up a median 1.05 m" in out and "within 0.25 m in 0.500" in out
     assert "the teacher's in 0.000, within 0.25 m of the best in 0.500" in out
     assert stop_analysis.main(["--rows", str(tmp_path / "none.jsonl")]) == 2
+
+
+def test_moves_back_to_an_earlier_place_are_counted_from_the_poses():
+    """A -> B -> A comes back (A is before the place it left); A -> B -> C -> B comes back to B only
+    when B is not the place just left; a move of 0.9 m from A's spot counts, 1.1 m does not."""
+    there_and_back = {"poses": [[0, 0, 0], [2, 0, 0], [0.9, 0, 1]]}
+    on_and_back = {"poses": [[0, 0, 0], [2, 0, 0], [4, 0, 0], [2, 0, 0]]}
+    away = {"poses": [[0, 0, 0], [2, 0, 0], [1.1, 0, 0], [3.2, 0, 0]]}
+    assert stop_analysis.returns(there_and_back) == (1, 2)
+    assert stop_analysis.returns(on_and_back) == (1, 3)
+    assert stop_analysis.returns(away) == (0, 3)
+    assert stop_analysis.returns({"poses": [[0, 0, 0]]}) == (0, 0)
