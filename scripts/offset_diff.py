@@ -19,7 +19,7 @@ from pathlib import Path
 
 from agents.cog_ga import prompts
 from agents.runner.records import load_records
-from scripts.reading_diff import splice, verify
+from scripts.reading_diff import add_splice_options, splice, verify
 
 
 def step_changes(step: dict, offset: float) -> bool:
@@ -51,12 +51,7 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("run", help="a recorded cog-ga run folder (episodes.jsonl + traces/)")
     p.add_argument("--visited-offset", type=float, required=True)
-    p.add_argument("--out", required=True)
-    p.add_argument("--splice", nargs=2, metavar=("FROM", "TO"), default=None,
-                   help="as scripts.reading_diff --splice")
-    p.add_argument("--repeats", type=int, default=10)
-    p.add_argument("--verify", nargs=2, metavar=("FROM", "TO"), default=None,
-                   help="as scripts.reading_diff --verify")
+    add_splice_options(p)
     args = p.parse_args(argv)
     if args.verify:
         return verify(Path(args.out), *map(Path, args.verify))

@@ -37,14 +37,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--split", default="val_unseen")
     p.add_argument("--episodes", type=int, default=330)
     p.add_argument("--reader", default=None, help="reader file (default: the shipped one)")
-    p.add_argument("--out", required=True)
-    p.add_argument("--splice", nargs=2, metavar=("FROM", "TO"), default=None,
-                   help="copy the records (and traces) of the unchanged episodes of run folder FROM into TO, "
-                        "except the first --repeats of them, so that resuming TO runs only the changed ones "
-                        "and those repeats")
-    p.add_argument("--repeats", type=int, default=10)
-    p.add_argument("--verify", nargs=2, metavar=("FROM", "TO"), default=None,
-                   help="after the run: whether the repeated episodes of TO took FROM's actions (needs --out's file)")
+    add_splice_options(p)
     args = p.parse_args(argv)
     if args.verify:
         return verify(Path(args.out), *map(Path, args.verify))
@@ -64,6 +57,18 @@ def main(argv: list[str] | None = None) -> int:
     if args.splice:
         splice(Path(args.out), *map(Path, args.splice), repeats=args.repeats)
     return 0
+
+
+def add_splice_options(p: argparse.ArgumentParser) -> None:
+    """``--out`` (the diff file), ``--splice``, ``--repeats`` and ``--verify``, shared with scripts.offset_diff."""
+    p.add_argument("--out", required=True)
+    p.add_argument("--splice", nargs=2, metavar=("FROM", "TO"), default=None,
+                   help="copy the records (and traces) of the unchanged episodes of run folder FROM into TO, "
+                        "except the first --repeats of them, so that resuming TO runs only the changed ones "
+                        "and those repeats")
+    p.add_argument("--repeats", type=int, default=10)
+    p.add_argument("--verify", nargs=2, metavar=("FROM", "TO"), default=None,
+                   help="after the run: whether the repeated episodes of TO took FROM's actions (needs --out's file)")
 
 
 def splice(diff: Path, source: Path, target: Path, repeats: int) -> None:
