@@ -34,10 +34,12 @@ def step_changes(step: dict, offset: float) -> bool:
     return max(range(len(new)), key=new.__getitem__) != step["llm_choice"]
 
 
-def changed_episodes(run: Path, offset: float) -> list[int]:
-    """Indices of the run's episodes with at least one step whose choice the offset changes."""
+def changed_episodes(run: Path, offset: float, records: dict[int, dict] | None = None) -> list[int]:
+    """Indices of the run's episodes (``records``, else read from the run) with at least one step
+    whose choice the offset changes."""
     out = []
-    for i, rec in sorted(load_records(run / "episodes.jsonl").items()):
+    records = load_records(run / "episodes.jsonl") if records is None else records
+    for i, rec in sorted(records.items()):
         trace = run / rec.get("trace", f"traces/{i:05d}.json")
         if not trace.is_file():
             raise SystemExit(f"{trace} is missing: offset_diff reads each step's scores from the traces; "
@@ -57,7 +59,7 @@ def main(argv: list[str] | None = None) -> int:
         return verify(Path(args.out), *map(Path, args.verify))
     run = Path(args.run)
     records = load_records(run / "episodes.jsonl")
-    changed = changed_episodes(run, args.visited_offset)
+    changed = changed_episodes(run, args.visited_offset, records)
     Path(args.out).write_text(json.dumps({"run": str(run), "visited_offset": args.visited_offset,
                                           "episodes": max(records) + 1, "changed": changed}, indent=1) + "\n")
     print(f"{len(changed)} of {len(records)} episodes of {run} choose differently at some step -> {args.out}")
