@@ -42,6 +42,19 @@ def test_every_action_is_the_models_choice(env):
     assert "Which option do you choose next?" in steps[0]["prompt"]
 
 
+def test_memory_values_are_computed_only_where_the_rules_decide(env, monkeypatch):
+    from agents.cog_ga.memory import MemoryStream
+
+    calls = []
+    real = MemoryStream.option_values
+    monkeypatch.setattr(MemoryStream, "option_values", lambda self, q, **kw: calls.append(len(q)) or real(self, q, **kw))
+    kw = {**FAST, "memory": "default"}
+    model = run_episode(env, make_agent("cog-ga", kw), 0)
+    assert model["steps"] > 0 and calls == [] and any(s["memories"] for s in model["_trace"]["steps"])
+    rules = run_episode(env, make_agent("cog-ga-rules", kw), 0)
+    assert len(calls) == rules["steps"] and all(n > 0 for n in calls)
+
+
 def test_rules_baseline_trace_stats_and_map(env):
     agent = make_agent("cog-ga-rules", FAST)
     rec = run_episode(env, agent, 0)

@@ -73,6 +73,10 @@ def test_an_unreadable_answer_is_counted_and_the_fallback_marked():
     args = dict(instruction=inputs.instruction, sub=inputs.sub, descriptions=DESCS, here_room="hallway", object_depth={})
     d = planner.decide(inputs, args)
     assert planner.unreadable == 1 and d.reason.startswith("fallback") and d.llm_choice is None
+    calls = []  # the rules' arguments as a function: built only when the answer is unreadable
+    assert planner.decide(inputs, lambda: calls.append(1) or args).reason.startswith("fallback") and calls == [1]
+    ModelPlanner(make_llm("scripted", choices=[1]), fallback=rules).decide(inputs, lambda: calls.append(1) or args)
+    assert calls == [1]
     with pytest.raises(RuntimeError, match="unreadable"):
         ModelPlanner(make_llm("scripted", choices=[-1])).decide(_inputs())
 

@@ -213,10 +213,10 @@ class CogGAAgent(AgentBase):
         else:
             sub.current = sub.text
         self.map.add_candidates(descs)
-        memories, values = self._recall(sub, descs)
+        memories = self._recall(sub)
         revisit = np.array([self.map.visit_proximity(d.heading, d.distance) for d in descs]) if self.use_map else None
         return {"descs": descs, "here": here, "sub": sub, "advanced": advanced, "memories": memories,
-                "values": values, "revisit": revisit, "info": info}
+                "revisit": revisit, "info": info}
 
     def planner_inputs(self, step: dict) -> PlannerInputs:
         """The LLM planner's prompt sections for this step (ablated ones set to None)."""
@@ -240,7 +240,8 @@ class CogGAAgent(AgentBase):
                     here_room=step["here"].room, object_depth=step["here"].object_depth,
                     history=self.map.history_chain() if self.use_map else "(not kept)",
                     observations=self.map.observation_chain() if self.use_map else "(not kept)",
-                    memories=step["memories"], revisit=step["revisit"], memory_values=step["values"],
+                    memories=step["memories"], revisit=step["revisit"],
+                    memory_values=self._memory_values(step["sub"], step["descs"]),
                     force_stop=self._t >= self.max_steps - 1)
 
     def decide(self, step: dict):
@@ -252,7 +253,7 @@ class CogGAAgent(AgentBase):
 
             return Decision(0, "no candidate", "", ["STOP"])
         step["inputs"] = self.planner_inputs(step)
-        return self.model_planner.decide(step["inputs"], self.rules_args(step))
+        return self.model_planner.decide(step["inputs"], lambda: self.rules_args(step))
 
     def commit(self, step: dict, decision, action: int | None = None) -> int:
         """Record the move (``action`` overrides the decision, e.g. a DAgger teacher's) and return it."""
@@ -288,14 +289,21 @@ class CogGAAgent(AgentBase):
         see = ", ".join(d.categories[:3]) or "nothing"
         return f"a waypoint that Is {d.room}, See {see}"
 
-    def _recall(self, sub, descs) -> tuple[list[str], np.ndarray | None]:
+    def _recall(self, sub) -> list[str]:
+        """The texts of the memories nearest the current step's goal (the prompt's memory section)."""
         if self.memory is None or not len(self.memory):
-            return [], None
+            return []
+        query = prompts.REFLECTION_KEY.format(goal=self._goal_text(sub), choice="")
+        return [m.text for m, _ in self.memory.retrieve(query, k=3, min_similarity=0.5)]
+
+    def _memory_values(self, sub, descs) -> np.ndarray | None:
+        """Each candidate's value from the memories (the rules planner's feature; it encodes one key
+        per candidate, so it is computed only where the rules decide)."""
+        if self.memory is None or not len(self.memory):
+            return None
         goal = self._goal_text(sub)
-        keys = [prompts.REFLECTION_KEY.format(goal=goal, choice=self._choice_text(d)) for d in descs]
-        values = self.memory.option_values(keys)
-        top = self.memory.retrieve(prompts.REFLECTION_KEY.format(goal=goal, choice=""), k=3, min_similarity=0.5)
-        return [m.text for m, _ in top], values
+        return self.memory.option_values([prompts.REFLECTION_KEY.format(goal=goal, choice=self._choice_text(d))
+                                          for d in descs])
 
     def _reflect_now(self, sub, chosen, info: dict) -> None:
         """STOP is judged at once; a move is judged at the next step from where it led."""

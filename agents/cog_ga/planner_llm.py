@@ -125,8 +125,9 @@ class ModelPlanner:
         self.visited_offset = float(visited_offset)
         self.unreadable = 0
 
-    def decide(self, inputs: PlannerInputs, fallback_args: dict | None = None) -> Decision:
-        """Ask the model; the chosen option is the action."""
+    def decide(self, inputs: PlannerInputs, fallback_args=None) -> Decision:
+        """Ask the model; the chosen option is the action. ``fallback_args``: the rules planner's
+        arguments, or a function returning them (called only when the answer is unreadable)."""
         prompt, options = inputs.prompt(), inputs.options()
         choice = self.llm.choose(prompt, options)
         if 0 <= choice.index < len(options):
@@ -141,5 +142,5 @@ class ModelPlanner:
         if self.fallback is None or fallback_args is None:
             raise RuntimeError(f"the planner LLM ({self.llm.name}) gave an unreadable answer {choice.text!r} "
                                "and no fallback planner is set.")
-        d = self.fallback.decide(**fallback_args)
+        d = self.fallback.decide(**(fallback_args() if callable(fallback_args) else fallback_args))
         return Decision(d.action, "fallback: LLM answer unreadable", prompt, options, d.scores, None)
