@@ -105,3 +105,16 @@ def test_the_visited_offset_moves_a_close_choice_off_a_visited_waypoint():
     assert d.scores["llm"] == [-3.0, -1.5, -1.0] and d.scores["visited_offset"] == [0.0, -1.0, 0.0]
     assert ModelPlanner(llm, visited_offset=-0.25).decide(_inputs()).action == 1
     assert ModelPlanner(llm, visited_offset=-1.0).decide(_inputs(visited=None)).action == 1
+
+
+def test_the_stop_offset_moves_stop_and_is_recorded_apart():
+    """STOP trails the visited option by 2.5 and the unvisited one by 2: +2.25 on STOP takes STOP only
+    once the visited offset has lowered the leader; the trace keeps STOP's offset apart."""
+    llm = _ScoredLLM([-3.0, -0.5, -1.0])
+    d = ModelPlanner(llm, stop_offset=2.25).decide(_inputs())
+    assert d.action == 1 and d.scores["stop_offset"] == 2.25 and d.scores["visited_offset"] == [0.0, 0.0, 0.0]
+    assert d.scores["llm"] == [-0.75, -0.5, -1.0]
+    d = ModelPlanner(llm, visited_offset=-1.0, stop_offset=2.25).decide(_inputs())
+    assert (d.action, d.llm_choice) == (0, 0) and d.scores["visited_offset"] == [0.0, -1.0, 0.0]
+    assert ModelPlanner(llm, stop_offset=2.25).decide(_inputs(visited=None)).scores["llm"][0] == -0.75
+    assert "stop_offset" not in ModelPlanner(llm, visited_offset=-1.0).decide(_inputs()).scores

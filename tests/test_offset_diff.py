@@ -39,6 +39,15 @@ def test_only_episodes_whose_choice_flips_are_listed(tmp_path):
     assert offset_diff.changed_episodes(run, -3.0) == [0, 1]
 
 
+def test_a_stop_offset_flips_stop_against_the_recorded_one(tmp_path):
+    stopped = _step([-0.2, -0.5, -1.0], [0.0, 0.0, 0.0])
+    stopped["scores"]["stop_offset"] = 1.0  # recorded with +1 on STOP: the raw STOP score is -1.2
+    run = _run(tmp_path / "run", {0: [_step([-3.0, -0.5, -1.0])], 1: [stopped]})
+    assert offset_diff.changed_episodes(run, 0.0, stop=2.75) == [0]  # STOP -0.25 now leads
+    assert offset_diff.changed_episodes(run, 0.0, stop=0.0) == [1]   # without it episode 1 moves
+    assert offset_diff.changed_episodes(run, 0.0, stop=1.0) == []
+
+
 def test_splice_keeps_unchanged_records_but_the_repeats_and_verify_compares_them(tmp_path, capsys):
     run = _run(tmp_path / "run", {i: [_step([-3.0, -0.5 if i == 0 else -2.5, -1.0])] for i in range(4)})
     diff, target = tmp_path / "diff.json", tmp_path / "new"

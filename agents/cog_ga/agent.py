@@ -83,7 +83,7 @@ class CogGAAgent(AgentBase):
                  max_steps: int = 15, trace: bool = True, llm_prompt: str = "short", llm_options: dict | None = None,
                  colors: str = "rendered", history_len: int = 2, stop_line: str = "auto",
                  candidate_line: str = "auto", rooms: str = DEFAULT_ROOMS, reading: str = DEFAULT_READING,
-                 visited_offset: float = DEFAULT_VISITED_OFFSET, seed: int = 0) -> None:
+                 visited_offset: float = DEFAULT_VISITED_OFFSET, stop_offset: float = 0.0, seed: int = 0) -> None:
         """Build the agent; every option is a plain JSON value so ``--agent-kwargs`` can set it.
 
         ``planner``: "model" (the LLM's answer is the action) or "rules" (the fused baseline).
@@ -101,7 +101,8 @@ class CogGAAgent(AgentBase):
         leave and extra synonyms fitted on train, ``scripts/fit_reading.py``), "prototypes" (the
         last object named is the goal; leaving read against English prototypes) or a reader file.
         ``visited_offset``: added to the LLM's score of each waypoint the cognitive map marks visited
-        (``planner="model"``, backends that score every option; 0 = the model's scores as they are).
+        (``planner="model"``, backends that score every option; 0 = the model's scores as they are);
+        ``stop_offset``: added to STOP's, beside the offset the score head carries (0 = the head's own).
         """
         if reflection not in REFLECTION_MODES:
             raise ValueError(f"reflection must be one of {REFLECTION_MODES}, got {reflection!r}.")
@@ -140,7 +141,8 @@ class CogGAAgent(AgentBase):
         rules_llm = None if planner == "model" else self.llm  # the model planner's fallback needs no LLM
         self.planner = Planner(rules_llm, self.embedder, "fused" if planner == "model" else self.fusion,
                                PlannerWeights(**(weights or {})), stop_distance, llm_prompt)
-        self.model_planner = (ModelPlanner(self.llm, fallback=self.planner, visited_offset=visited_offset)
+        self.model_planner = (ModelPlanner(self.llm, fallback=self.planner, visited_offset=visited_offset,
+                                           stop_offset=stop_offset)
                               if planner == "model" else None)
         self.reflection, self.rationalization, self.use_map = reflection, rationalization, cognitive_map
         self.reflect_online = reflection == "online"  # online reflection reads the reference path

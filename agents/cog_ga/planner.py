@@ -52,13 +52,14 @@ class Decision:
     reason: str
     prompt: str
     options: list[str]
-    scores: dict = field(default_factory=dict)  # name -> per-option list (option 0 = STOP)
+    scores: dict = field(default_factory=dict)  # name -> per-option list (option 0 = STOP), or one number
     llm_choice: int | None = None
 
     def as_dict(self) -> dict:
         """JSON-safe."""
         d = asdict(self)
-        d["scores"] = {k: [round(float(x), 3) for x in v] for k, v in self.scores.items()}
+        d["scores"] = {k: round(float(v), 3) if isinstance(v, (int, float)) else [round(float(x), 3) for x in v]
+                       for k, v in self.scores.items()}
         return d
 
 

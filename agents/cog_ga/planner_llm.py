@@ -115,15 +115,22 @@ def option_of_action(action: int, descriptions: list[WaypointDescription]) -> in
 class ModelPlanner:
     """One counted LLM call per step; its answer is the action."""
 
-    def __init__(self, llm, fallback=None, visited_offset: float = 0.0) -> None:
+    def __init__(self, llm, fallback=None, visited_offset: float = 0.0, stop_offset: float = 0.0) -> None:
         """``fallback``: a rules planner used only when an answer is unreadable (counted).
         ``visited_offset``: added to the score of every option the cognitive map marks visited
-        (as the score head's STOP offset is to STOP's) where the backend scores every option;
-        a server that names its option is not changed."""
+        (as the score head's STOP offset is to STOP's) and ``stop_offset`` to STOP's (beside the
+        head's own), where the backend scores every option; a server that names its option is
+        not changed."""
         self.llm = llm
         self.fallback = fallback
         self.visited_offset = float(visited_offset)
+        self.stop_offset = float(stop_offset)
         self.unreadable = 0
+
+    def offsets(self, inputs: PlannerInputs) -> list[float]:
+        """The offset added to each option's score (STOP first)."""
+        visited = inputs.visited if inputs.visited is not None else [False] * len(inputs.descriptions)
+        return [self.stop_offset] + [self.visited_offset if v else 0.0 for v in visited]
 
     def decide(self, inputs: PlannerInputs, fallback_args=None) -> Decision:
         """Ask the model; the chosen option is the action. ``fallback_args``: the rules planner's
@@ -132,9 +139,12 @@ class ModelPlanner:
         choice = self.llm.choose(prompt, options)
         if 0 <= choice.index < len(options):
             k, scores = choice.index, {"llm": list(choice.scores)}
-            if self.visited_offset and inputs.visited is not None and len(choice.scores) == len(options):
-                offsets = [0.0] + [self.visited_offset if v else 0.0 for v in inputs.visited]
-                scores = {"llm": [s + o for s, o in zip(choice.scores, offsets)], "visited_offset": offsets}
+            marked = self.visited_offset and inputs.visited is not None
+            if (marked or self.stop_offset) and len(choice.scores) == len(options):
+                offsets = self.offsets(inputs)
+                scores = {"llm": [s + o for s, o in zip(choice.scores, offsets)], "visited_offset": [0.0] + offsets[1:]}
+                if self.stop_offset:
+                    scores["stop_offset"] = self.stop_offset
                 k = max(range(len(options)), key=lambda i: scores["llm"][i])
             action = 0 if k == 0 else inputs.descriptions[k - 1].index + 1
             return Decision(action, "llm", prompt, options, scores, k)
