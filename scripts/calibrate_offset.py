@@ -7,9 +7,8 @@
 episodes no planner row came from), the agent's ``visited_offset`` or ``stop_offset`` (``--kind``) set
 to it and the other as ``--agent-kwargs`` (else the agent's default) has it; the chosen offset has the
 highest SR, ties broken by SPL and then by the smaller offset in size. The base offset is run in
-full (``OUT/<kind><b>``); every other offset
-re-runs only the episodes whose recorded choices it changes (:mod:`scripts.offset_diff`), the rest
-are the base run's records, valid because the agent is deterministic: ``--repeats`` unchanged
+full (``OUT/<kind><b>``); every other offset re-runs only the episodes whose recorded choices it
+changes (:mod:`scripts.offset_diff`), the rest are the base run's records, valid because the agent is deterministic: ``--repeats`` unchanged
 episodes are re-run too and must take the same actions (else the script stops). Resumable: a
 finished run is read, an unfinished one resumed. Writes ``OUT/calibration.json`` and ``.md``.
 """
