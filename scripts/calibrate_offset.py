@@ -22,7 +22,7 @@ from pathlib import Path
 
 from agents.cog_ga.agent import DEFAULT_VISITED_OFFSET
 from agents.runner.records import load_records
-from scripts.offset_diff import changed_episodes
+from scripts.offset_diff import changed_episodes, write_diff
 from scripts.reading_diff import splice, verify
 
 AGENT = "cog-ga"
@@ -35,7 +35,7 @@ def run_dir(out: Path, kind: str, offset: float) -> Path:
 
 def offsets_of(args, offset: float) -> tuple[float, float]:
     """(visited, STOP) offsets of the run of ``offset``."""
-    kw = json.loads(args.agent_kwargs)
+    kw = args.agent_kwargs
     visited, stop = kw.get("visited_offset", DEFAULT_VISITED_OFFSET), kw.get("stop_offset", 0.0)
     return (offset, stop) if args.kind == "visited" else (visited, offset)
 
@@ -44,7 +44,7 @@ def evaluate(out: Path, offset: float, args) -> Path:
     """Run (or resume) ``cog-ga`` with ``offset`` on the episodes; the agent's records folder."""
     from agents.cli import eval_main
 
-    kwargs = {**json.loads(args.agent_kwargs), f"{args.kind}_offset": offset}
+    kwargs = {**args.agent_kwargs, f"{args.kind}_offset": offset}
     argv = ["--agent", AGENT, "--llm", args.llm, "--agent-kwargs", json.dumps(kwargs), "--split", args.split,
             "--start", str(args.start), "--episodes", str(args.episodes), "--resolution", str(args.resolution),
             "--workers", str(args.workers), "--episode-timeout", "900", "--quiet",
@@ -73,9 +73,7 @@ def calibrate(args) -> dict:
         if offset != args.base and not complete(folder, n):
             if not diff.is_file():
                 visited, stop = offsets_of(args, offset)
-                changed = changed_episodes(base, visited, base_records, stop)
-                diff.write_text(json.dumps({"run": str(base), "visited_offset": visited, "stop_offset": stop,
-                                            "episodes": args.episodes, "changed": changed}, indent=1) + "\n")
+                write_diff(diff, base, visited, stop, args.episodes, changed_episodes(base, visited, base_records, stop))
                 splice(diff, base, folder, repeats=args.repeats)
             evaluate(out, offset, args)
         summary = json.loads((folder / "summary.json").read_text())
@@ -91,7 +89,7 @@ def calibrate(args) -> dict:
         rows.append(row)
     best = max(rows, key=lambda r: (r["sr"], r["spl"], -abs(r["offset"])))
     return {"kind": args.kind, "split": args.split, "start": args.start, "end": args.episodes, "base": args.base,
-            "agent_kwargs": json.loads(args.agent_kwargs), "rows": rows, "chosen": best["offset"]}
+            "agent_kwargs": args.agent_kwargs, "rows": rows, "chosen": best["offset"]}
 
 
 def to_markdown(res: dict) -> str:
@@ -117,7 +115,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--episodes", type=int, required=True, help="the end: episodes START .. EPISODES-1")
     p.add_argument("--offsets", type=lambda s: [float(v) for v in s.split(",")], required=True)
     p.add_argument("--base", type=float, required=True, help="the offset run in full")
-    p.add_argument("--agent-kwargs", default='{"cache": null}')
+    p.add_argument("--agent-kwargs", type=json.loads, default={"cache": None}, help="JSON, as vlnce-eval's")
     p.add_argument("--llm", default="embedded", help="a backend that scores every option (the offset needs the scores)")
     p.add_argument("--resolution", type=int, default=64)
     p.add_argument("--workers", type=int, default=2)

@@ -52,6 +52,12 @@ def changed_episodes(run: Path, offset: float, records: dict[int, dict] | None =
     return out
 
 
+def write_diff(path: Path, run: Path, visited: float, stop: float, end: int, changed: list[int]) -> None:
+    """The diff file ``splice`` and ``verify`` read (``end``: episodes below it are spliced)."""
+    path.write_text(json.dumps({"run": str(run), "visited_offset": visited, "stop_offset": stop,
+                                "episodes": end, "changed": changed}, indent=1) + "\n")
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("run", help="a recorded cog-ga run folder (episodes.jsonl + traces/)")
@@ -64,9 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     run = Path(args.run)
     records = load_records(run / "episodes.jsonl")
     changed = changed_episodes(run, args.visited_offset, records, args.stop_offset)
-    Path(args.out).write_text(json.dumps({"run": str(run), "visited_offset": args.visited_offset,
-                                          "stop_offset": args.stop_offset,
-                                          "episodes": max(records) + 1, "changed": changed}, indent=1) + "\n")
+    write_diff(Path(args.out), run, args.visited_offset, args.stop_offset, max(records) + 1, changed)
     print(f"{len(changed)} of {len(records)} episodes of {run} choose differently at some step -> {args.out}")
     if args.splice:
         splice(Path(args.out), *map(Path, args.splice), repeats=args.repeats)
