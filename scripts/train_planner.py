@@ -77,6 +77,8 @@ def render(row: dict, rng: np.random.Generator | None = None, dropout: float = 0
     options, teacher = list(row["options"]), int(row["teacher"])
     if stop_line == "step":
         options[0] = prompts.stop_with_step(options[0], int(row["step"]), int(row["steps"]))
+    elif stop_line == "room":
+        options[0] = prompts.stop_with_room(options[0], prompts.where_of_guidance(row["guidance"]))
     order = list(range(len(options)))
     if history is None and observations is None and row["history"] is not None:  # (-) cognitive map
         options = [o.replace(prompts.PLANNER_VISITED, "") for o in options]

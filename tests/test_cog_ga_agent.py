@@ -117,6 +117,12 @@ def test_stop_line_says_the_step_when_the_adapter_was_trained_so(env, tmp_path):
     step = _first_prompt(env, stop_line="step")
     assert re.match(r"STOP: (step \d of \d|last step), Is ", step["options"][0])
     assert _first_prompt(env)["options"][0].startswith("STOP: Is ")
+    room = _first_prompt(env, stop_line="room")
+    where = re.search(r"You should try to go (\w[\w ]*?)(?: with the \w+ floor)?\n", room["prompt"])
+    here = re.match(r"STOP: Is ([\w ]+), ", room["options"][0]).group(1)
+    assert where, "episode 1 names a room to reach"
+    mark = "in the step's room, " if where.group(1) == here else f"not the step's {where.group(1)}, "
+    assert room["options"][0].startswith(f"STOP: Is {here}, {mark}")
     with pytest.raises(ValueError, match="stop_line"):
         CogGAAgent(**FAST, stop_line="sometimes")
 

@@ -61,6 +61,24 @@ def test_stop_line_with_the_step():
     assert train_planner.render(row)[1][0] == row["options"][0]  # the plain line by default
 
 
+def test_stop_line_with_the_steps_room():
+    """'room': STOP says whether the agent stands in the room the step's guidance names (its floor
+    phrase aside); a step without a room to reach, and a line already marked, stay as they are."""
+    from agents.cog_ga.prompts import guidance, stop_with_room, where_of_guidance
+
+    row = dict(ROW, options=["STOP: Is hallway, no fridge in sight"] + ROW["options"][1:],
+               guidance=guidance("kitchen", "fridge"))
+    _, options, _ = train_planner.render(row, stop_line="room")
+    assert options[0] == "STOP: Is hallway, not the step's kitchen, no fridge in sight" and options[1:] == row["options"][1:]
+    assert where_of_guidance(guidance("bedroom with the grey floor", "bed")) == "bedroom"
+    assert where_of_guidance(guidance("", "bed")) == ""
+    marked = stop_with_room("STOP: Is bedroom, the bed 1.2 m away", "bedroom")
+    assert marked == "STOP: Is bedroom, in the step's room, the bed 1.2 m away"
+    assert stop_with_room(marked, "bedroom") == marked
+    assert stop_with_room(options[0], "kitchen") == options[0]
+    assert stop_with_room("STOP: Is bedroom, the bed 1.2 m away", "") == "STOP: Is bedroom, the bed 1.2 m away"
+
+
 def test_shuffle_moves_the_teacher_with_its_line():
     import numpy as np
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 SYSTEM = ("You are a navigation agent in a house. You follow the instruction step by step and "
           "choose where to go next among the waypoints you can see.")
 
@@ -59,7 +61,11 @@ PLANNER_STOP_HERE = "STOP: Is {room}, {target}"
 # of the instruction the agent is on: "STOP: step 2 of 3, Is hallway, ..." / "STOP: last step, Is ..."
 PLANNER_STOP_STEP = "step {step} of {steps}, "
 PLANNER_STOP_LAST = "last step, "
-STOP_LINES = ("place", "step")
+# with "stop_line": "room", STOP also says whether the agent stands in the step's room (its 'where'):
+# "STOP: Is hallway, not the step's kitchen, ..." / "STOP: Is kitchen, in the step's room, ..."
+PLANNER_STOP_IN_ROOM = "in the step's room, "
+PLANNER_STOP_NOT_ROOM = "not the step's {where}, "
+STOP_LINES = ("place", "step", "room")
 PLANNER_TARGET_SEEN = "the {what} {d:.1f} m away"
 PLANNER_TARGET_UNSEEN = "no {what} in sight"
 PLANNER_CANDIDATE = "In {direction}{distance}, See {objects}, Is {room}{visited}"
@@ -96,6 +102,13 @@ def guidance(where: str, what: str) -> str:
     return "\n".join(lines)
 
 
+def where_of_guidance(guidance_text: str) -> str:
+    """The room a guidance text names ('You should try to go bedroom with the grey floor' -> 'bedroom'), or ''."""
+    head = GUIDANCE_WHERE.format(where="")
+    line = next((ln for ln in guidance_text.split("\n") if ln.startswith(head)), "")
+    return re.sub(r" with the .+ floor$", "", line[len(head):])
+
+
 def planner_prompt(instruction: str, sub_instruction: str, guidance_text: str, step: int, steps: int,
                    is_last: bool, here: str, history: str | None = None, observations: str | None = None,
                    memories: list[str] | None = None) -> str:
@@ -121,3 +134,16 @@ def stop_with_step(stop: str, step: int, steps: int) -> str:
         return stop
     where = PLANNER_STOP_LAST if step >= steps else PLANNER_STOP_STEP.format(step=step, steps=steps)
     return head + where + stop[len(head):]
+
+
+def stop_with_room(stop: str, where: str) -> str:
+    """'STOP: Is hallway, ...' -> 'STOP: Is hallway, not the step's kitchen, ...' (or ', in the step's
+    room, ...' when the room is the step's ``where``); unchanged for a step without a room to reach."""
+    head = "STOP: Is "
+    if not where or not stop.startswith(head) or ", " not in stop:
+        return stop
+    room, rest = stop[len(head):].split(", ", 1)
+    if rest.startswith((PLANNER_STOP_IN_ROOM, PLANNER_STOP_NOT_ROOM.split("{")[0])):
+        return stop  # (already marked, as in rows collected with this line)
+    mark = PLANNER_STOP_IN_ROOM if room == where else PLANNER_STOP_NOT_ROOM.format(where=where)
+    return f"{head}{room}, {mark}{rest}"
