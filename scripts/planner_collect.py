@@ -9,6 +9,7 @@ teacher's action is executed instead of the policy's. Resumable: finished episod
 
 from __future__ import annotations
 
+import functools
 import json
 import sys
 import time
@@ -140,3 +141,21 @@ def option_distances(distances: list, descriptions: list) -> list:
     STOP first, then each described candidate's (None where the env masked it)."""
     return [distances[0]] + [distances[d.index + 1] if d.index + 1 < len(distances) else None
                              for d in descriptions]
+
+
+@functools.lru_cache(maxsize=None)
+def own_room(text: str) -> str:
+    """The room a row's step names in its own words (``row["sub_raw"]``), read as the default
+    agent reads it; '' when it names none (``train_planner --stop-line room_named``)."""
+    from agents.cog_ga.embeddings import make_embedder
+    from agents.cog_ga.instruction import parse_targets
+    from agents.cog_ga.mentions import MentionFinder
+    from agents.cog_ga.reading import load_reader
+
+    global _FINDER
+    if _FINDER is None:
+        _FINDER = MentionFinder(make_embedder("minilm"), reader=load_reader("learned"))
+    return parse_targets(text, _FINDER).where
+
+
+_FINDER = None

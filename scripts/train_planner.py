@@ -39,7 +39,7 @@ from tqdm import tqdm
 from agents.cog_ga.llm.embedded import PROMPT_SETTINGS
 from agents.cog_ga.prompts import ABLATIONS, STOP_LINES
 from scripts.planner_collect import add_parser as add_collect_parser
-from scripts.planner_collect import candidate_line_of, collect
+from scripts.planner_collect import candidate_line_of, collect, own_room
 from scripts.planner_labels import progress_target, success_label
 from scripts.planner_layers import lower_states, top_logits, top_scores
 
@@ -77,8 +77,10 @@ def render(row: dict, rng: np.random.Generator | None = None, dropout: float = 0
     options, teacher = list(row["options"]), int(row["teacher"])
     if stop_line == "step":
         options[0] = prompts.stop_with_step(options[0], int(row["step"]), int(row["steps"]))
-    elif stop_line == "room":
-        options[0] = prompts.stop_with_room(options[0], prompts.where_of_guidance(row["guidance"]))
+    elif stop_line in ("room", "room_named"):
+        where = prompts.where_of_guidance(row["guidance"])
+        named = stop_line == "room" or own_room(row["sub_raw"]) == where
+        options[0] = prompts.stop_with_room(options[0], where if named else "")
     order = list(range(len(options)))
     if history is None and observations is None and row["history"] is not None:  # (-) cognitive map
         options = [o.replace(prompts.PLANNER_VISITED, "") for o in options]

@@ -123,6 +123,8 @@ def test_stop_line_says_the_step_when_the_adapter_was_trained_so(env, tmp_path):
     assert where, "episode 1 names a room to reach"
     mark = "in the step's room, " if where.group(1) == here else f"not the step's {where.group(1)}, "
     assert room["options"][0].startswith(f"STOP: Is {here}, {mark}")
+    named = _first_prompt(env, stop_line="room_named")["options"][0]  # the mark, or (an inherited room) none
+    assert named in (room["options"][0], _first_prompt(env)["options"][0])
     with pytest.raises(ValueError, match="stop_line"):
         CogGAAgent(**FAST, stop_line="sometimes")
 

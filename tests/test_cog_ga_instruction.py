@@ -85,3 +85,14 @@ def test_given_steps_replace_the_split():
     assert p.llm.stats.llm_calls == 0 and p.split_fallbacks == 0
     assert subs[-1].is_last and subs[-1].what == "bed"
     assert len(p.split(INS, steps=["", " "])) == 5  # nothing given: the clause rules, as without steps
+
+
+def test_where_named_tells_a_room_the_step_names_from_an_inherited_one():
+    """The last step 'Stop next to the bed' takes the bedroom from the step before it, and an
+    'exit' step the kitchen from the step after it; only a step naming its room has ``where_named``."""
+    subs = InstructionProcessor(None).split(INS)
+    by_text = {s.text.rstrip("."): s for s in subs}
+    assert subs[-1].where == "bedroom" and not subs[-1].where_named
+    assert subs[0].where == "kitchen" and subs[0].leave == "living room" and not subs[0].where_named
+    named = [s for s in subs if "bedroom" in s.text and s is not subs[-1]]
+    assert named and all(s.where == "bedroom" and s.where_named for s in named), by_text

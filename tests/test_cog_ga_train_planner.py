@@ -79,6 +79,25 @@ def test_stop_line_with_the_steps_room():
     assert stop_with_room("STOP: Is bedroom, the bed 1.2 m away", "") == "STOP: Is bedroom, the bed 1.2 m away"
 
 
+def test_stop_line_room_named_marks_only_a_room_the_step_names():
+    """'room_named': the mark only where the step's own words name the room ("Walk into the
+    kitchen"); an inherited room ("stop by the plant" after the kitchen) gets the plain line, and
+    a row collected with the marked line loses its mark."""
+    from agents.cog_ga.prompts import guidance, stop_with_room
+
+    row = dict(ROW, options=["STOP: Is hallway, no fridge in sight"] + ROW["options"][1:],
+               guidance=guidance("kitchen", "fridge"))
+    assert train_planner.render(row, stop_line="room_named")[1][0] == \
+        "STOP: Is hallway, not the step's kitchen, no fridge in sight"
+    inherited = dict(row, sub_raw="Stop by the potted plant")
+    assert train_planner.render(inherited, stop_line="room_named")[1][0] == "STOP: Is hallway, no fridge in sight"
+    assert train_planner.render(inherited, stop_line="room")[1][0] == \
+        "STOP: Is hallway, not the step's kitchen, no fridge in sight"
+    marked = dict(inherited, options=["STOP: Is hallway, not the step's living room, no fridge in sight"] + ROW["options"][1:])
+    assert train_planner.render(marked, stop_line="room_named")[1][0] == "STOP: Is hallway, no fridge in sight"
+    assert stop_with_room(marked["options"][0], "kitchen") == "STOP: Is hallway, not the step's kitchen, no fridge in sight"
+
+
 def test_shuffle_moves_the_teacher_with_its_line():
     import numpy as np
 

@@ -91,7 +91,8 @@ class CogGAAgent(AgentBase):
         folder, or None = the base model); only with ``planner="model"`` and ``llm="embedded"``.
         ``stop_line``: how the STOP option reads: "place" ("STOP: Is kitchen, the fridge 1.2 m
         away"), "step" (also which step: "STOP: step 2 of 3, Is ..."), "room" (also whether it is the step's
-        room: "STOP: Is hallway, not the step's kitchen, ...") or "auto" (the one the
+        room: "STOP: Is hallway, not the step's kitchen, ..."), "room_named" (that mark only when the step's
+        own words name the room) or "auto" (the one the
         embedded adapter was trained with, its prompt.json; else "place").
         ``candidate_line``: "plain" ("In Left Front, See ..."), "distance" (also the waypoint's
         metres and the step's target object's depth: "In Left Front 2.1 m, See fridge 2.4 m, ...")
@@ -235,8 +236,9 @@ class CogGAAgent(AgentBase):
 
     def _stop_text(self, step: dict, k: int, n: int) -> str:
         text = stop_text(step["here"].room, step["here"].object_depth, step["sub"].what or "")
-        if self.stop_line == "room":
-            return prompts.stop_with_room(text, step["sub"].where)
+        if self.stop_line in ("room", "room_named"):
+            sub = step["sub"]
+            return prompts.stop_with_room(text, sub.where if self.stop_line == "room" or sub.where_named else "")
         return prompts.stop_with_step(text, k, n) if self.stop_line == "step" else text
 
     def rules_args(self, step: dict) -> dict:

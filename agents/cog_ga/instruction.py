@@ -59,6 +59,7 @@ class SubInstruction:
     leave: str = ""  # room type to leave ("exit the bedroom")
     is_last: bool = False
     stop: bool = False  # the step asks to stop ("wait by the tv")
+    where_named: bool = False  # ``where`` comes from the step's own words, not from a step around it
     current: str = ""  # the rationalized text
     steps: int = 0  # agent steps spent on it
     history: list[str] = field(default_factory=list)
@@ -188,6 +189,8 @@ class InstructionProcessor:
             self.split_fallbacks += int(self.llm is not None and self.split_with_llm)
             steps = rule_split(instruction)
         self.subs = _merge_bare_turns([parse_targets(s, self.finder) for s in steps], self.finder)
+        for sub in self.subs:
+            sub.where_named = bool(sub.where)
         # an 'exit X' step aims at the next step's room; 'pass the sofa' stays in the current one
         for k, sub in enumerate(self.subs):
             if not sub.where:

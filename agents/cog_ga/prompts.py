@@ -65,7 +65,9 @@ PLANNER_STOP_LAST = "last step, "
 # "STOP: Is hallway, not the step's kitchen, ..." / "STOP: Is kitchen, in the step's room, ..."
 PLANNER_STOP_IN_ROOM = "in the step's room, "
 PLANNER_STOP_NOT_ROOM = "not the step's {where}, "
-STOP_LINES = ("place", "step", "room")
+# "room_named": the same marks, only on a step whose own words name that room (an inherited room,
+# e.g. the last step's "stop at the plant" taking the step before's kitchen, keeps the plain line)
+STOP_LINES = ("place", "step", "room", "room_named")
 PLANNER_TARGET_SEEN = "the {what} {d:.1f} m away"
 PLANNER_TARGET_UNSEEN = "no {what} in sight"
 PLANNER_CANDIDATE = "In {direction}{distance}, See {objects}, Is {room}{visited}"
@@ -138,12 +140,16 @@ def stop_with_step(stop: str, step: int, steps: int) -> str:
 
 def stop_with_room(stop: str, where: str) -> str:
     """'STOP: Is hallway, ...' -> 'STOP: Is hallway, not the step's kitchen, ...' (or ', in the step's
-    room, ...' when the room is the step's ``where``); unchanged for a step without a room to reach."""
+    room, ...' when the room is the step's ``where``); a step without a room to reach (``where`` '')
+    gets the plain line, an earlier mark taken off."""
     head = "STOP: Is "
-    if not where or not stop.startswith(head) or ", " not in stop:
+    if not stop.startswith(head) or ", " not in stop:
         return stop
     room, rest = stop[len(head):].split(", ", 1)
-    if rest.startswith((PLANNER_STOP_IN_ROOM, PLANNER_STOP_NOT_ROOM.split("{")[0])):
-        return stop  # (already marked, as in rows collected with this line)
+    # (a line already marked, as in rows collected with this line, is marked anew)
+    rest = re.sub("^(" + re.escape(PLANNER_STOP_IN_ROOM) + "|" + re.escape(PLANNER_STOP_NOT_ROOM.split("{")[0])
+                  + "[^,]+, )", "", rest)
+    if not where:
+        return f"{head}{room}, {rest}"
     mark = PLANNER_STOP_IN_ROOM if room == where else PLANNER_STOP_NOT_ROOM.format(where=where)
     return f"{head}{room}, {mark}{rest}"
