@@ -147,15 +147,16 @@ def option_distances(distances: list, descriptions: list) -> list:
 def own_room(text: str) -> str:
     """The room a row's step names in its own words (``row["sub_raw"]``), read as the default
     agent reads it; '' when it names none (``train_planner --stop-line room_named``)."""
-    from agents.cog_ga.embeddings import make_embedder
     from agents.cog_ga.instruction import parse_targets
+
+    return parse_targets(text, _finder()).where
+
+
+@functools.lru_cache(maxsize=1)
+def _finder():
+    """The default agent's mention finder (MiniLM, the learned reading)."""
+    from agents.cog_ga.embeddings import make_embedder
     from agents.cog_ga.mentions import MentionFinder
     from agents.cog_ga.reading import load_reader
 
-    global _FINDER
-    if _FINDER is None:
-        _FINDER = MentionFinder(make_embedder("minilm"), reader=load_reader("learned"))
-    return parse_targets(text, _FINDER).where
-
-
-_FINDER = None
+    return MentionFinder(make_embedder("minilm"), reader=load_reader("learned"))
