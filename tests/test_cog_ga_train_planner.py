@@ -303,6 +303,12 @@ def test_lora_training_runs_saves_safetensors_and_resumes(tmp_path, monkeypatch)
     shipped = load_file(str(tmp_path / "ship" / "score_head.safetensors"))
     assert float(shipped["stop_bias"]) == 1.25 and torch_equal(shipped["weight"], head["weight"])
     assert json.loads((tmp_path / "ship" / "prompt.json").read_text()) == {"stop_line": "step", "candidate_line": "plain"}
+    import torch
+
+    assert train_planner.main(["ship", "--work", str(tmp_path / "w"), "--half", "--out", str(tmp_path / "half")]) == 0
+    full, half = (load_file(str(tmp_path / d / "adapter_model.safetensors")) for d in ("ship", "half"))
+    assert full.keys() == half.keys() and all(half[k].dtype == torch.float16 for k in half)
+    assert all(torch.allclose(half[k].float(), full[k].float(), atol=1e-3) for k in full)
 
 
 def torch_equal(a, b) -> bool:
