@@ -100,14 +100,15 @@ def test_model_planner_ablations_change_the_prompt_as_stated(env):
 
 def test_stop_line_says_the_step_when_the_adapter_was_trained_so(env, tmp_path):
     """An adapter whose prompt.json says "stop_line": "step" gets 'STOP: step k of n, ...' (auto);
-    the shipped adapter, without one, the plain 'STOP: Is ...'; the option can be set by hand."""
+    the shipped adapter's own line ('room_named': 'STOP: Is X, ...' with a mark where the step names its room)
+    is one the agent knows; the scripted backend gets the plain 'STOP: Is ...'; the option can be set by hand."""
     import re
     import shutil
 
     from agents.cog_ga.agent import CogGAAgent
     from agents.cog_ga.llm.embedded import ADAPTER_DIR, adapter_prompt
 
-    assert adapter_prompt(ADAPTER_DIR) == {} or adapter_prompt(ADAPTER_DIR)["stop_line"] in ("place", "step")
+    assert adapter_prompt(ADAPTER_DIR) == {} or adapter_prompt(ADAPTER_DIR)["stop_line"] in ("place", "step", "room", "room_named")
     trained = tmp_path / "adapter"
     shutil.copytree(ADAPTER_DIR, trained)
     (trained / "prompt.json").write_text(json.dumps({"stop_line": "step"}))
